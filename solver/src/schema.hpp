@@ -46,5 +46,6 @@ constexpr const char* kBreakMode = "break_mode";          // per joint: 0 intact
 constexpr const char* kSlip = "joint_slip";               // 2 per joint (for restarts)
 constexpr const char* kJointWork = "joint_work";          // per joint: traction work [J/m]
 constexpr const char* kAperture = "aperture";            // per fracture segment, coupled runs [m]
+constexpr const char* kFractureFluid = "fracture_fluid";  // per fracture node, coupled runs: fluid held [m^2]
 constexpr const char* kBoundaryForce = "boundary_force";  // 2 per mechanical [[boundary]] entry: reaction [N/m]
 }  // namespace hfdem::schema

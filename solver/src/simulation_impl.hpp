@@ -53,11 +53,12 @@ template <class B>
 void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetup& fs, State<B>& s) {
   auto& fr = *s.fracture;
   const idx ns = m.n_fsegs(), nj = m.n_joints();
-  std::vector<idx> corner(4 * ns), end_node(2 * nj, -1), joint(ns);
+  std::vector<idx> corner(4 * ns), end_node(2 * nj, -1), joint(ns), segment(nj, -1);
   std::vector<std::int8_t> dormant(ns);
   for (idx g = 0; g < ns; ++g) {
     const idx j = m.fseg_joint[g];
     joint[g] = j;
+    segment[j] = g;
     dormant[g] = m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Path);
     for (int k = 0; k < 4; ++k) corner[4 * g + k] = ms.j_corner[4 * j + k];
     for (int end = 0; end < 2; ++end) {
@@ -72,16 +73,17 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
   fr.permeability = Array<real, B>("fracture_flow", fs.permeability);
   fr.conductive = Array<std::int8_t, B>("fracture_flow", fs.conductive);
   fr.aperture = Array<real, B>("fracture_flow", fs.aperture0);
-  fr.dvolume = Array<real, B>("fracture_flow", static_cast<idx>(fs.volume.size()));
+  fr.fluid = Array<real, B>("fracture_flow", static_cast<idx>(fs.volume.size()));
   fr.link_joint = Array<idx, B>("fracture_flow", joint);
   fr.dormant = Array<std::int8_t, B>("fracture_flow", dormant);
   fr.viscosity = m.params.viscosity;
   s.mech->j_end_fnode = Array<idx, B>("mechanics", end_node);
+  s.mech->j_segment = Array<idx, B>("mechanics", segment);
 }
 
 /// Makes the coupled flow state match the solid's current positions and damage (at the start, and after
-/// a restart has loaded them): fracture apertures, transmissivities and node volumes with no volume
-/// change pending, and the triangle areas the pore balance measures its next volume change from.
+/// a restart has loaded them): fracture apertures, transmissivities, node volumes and the fluid they hold
+/// at their pressures, and the triangle areas the pore balance measures its next volume change from.
 template <class B>
 void sync_coupling(B b, State<B>& s) {
   if (!s.mech) return;
@@ -92,8 +94,8 @@ void sync_coupling(B b, State<B>& s) {
   coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
                               fr.transmissivity.span());
   coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
-                            fr.conductive.cspan(), fr.volume.span(), fr.dvolume.span());
-  fr.dvolume = Array<real, B>("fracture_flow", fr.volume.size());
+                            fr.conductive.cspan(), fr.volume.span());
+  fracture_flow::fluid_from_pressure(b, fr.nodes(), fr.bulk_modulus, fr.fluid.span());
 }
 
 /// Growth starts from a notch: the fracture-path joints at each injection node are broken at t = 0.
@@ -332,6 +334,9 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       const auto& mode = field(schema::kBreakMode, nj);
       me.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
       sync_coupling(b, st);
+      // The fluid held by cavitated (partly filled) fracture nodes is not in their pressure.
+      if (st.fracture && o.restart_fields.count(schema::kFractureFluid))
+        st.fracture->fluid.upload(field(schema::kFractureFluid, m.n_fnodes()));
     }
     rep.steps = o.restart_step;
   }
@@ -357,7 +362,10 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     if (st.pore) f[schema::kPorePressure] = st.pore->pressure.download();  // transfer: output time
     if (st.fracture) f[schema::kFracturePressure] = st.fracture->pressure.download();  // transfer: output time
     if (st.mech) write_mechanics(b, *st.mech, su.mech, m, pore_load(st, p), f);  // transfer: output time
-    if (st.mech && st.fracture) f[schema::kAperture] = st.fracture->aperture.download();
+    if (st.mech && st.fracture) {
+      f[schema::kAperture] = st.fracture->aperture.download();
+      f[schema::kFractureFluid] = st.fracture->fluid.download();
+    }
     out.write_output(t, rep.steps, next_out, f);
     t_out += detail::seconds_since(t0);
   };
@@ -441,7 +449,9 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         t0 = Clock::now();
         auto& me = *st.mech;
         const joints::FluidLoad fluid =
-            frac_mech ? joints::FluidLoad{me.j_end_fnode.cspan(), st.fracture->pressure.cspan()} : joints::FluidLoad{};
+            frac_mech ? joints::FluidLoad{me.j_end_fnode.cspan(), st.fracture->pressure.cspan(), me.j_segment.cspan(),
+                                          st.fracture->aperture.cspan()}
+                      : joints::FluidLoad{};
         joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
                        su.mech.loading, t, h, me.j_force.span(), fluid);
         if (me.c_node.size() > 0)
@@ -457,15 +467,15 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         t0 = Clock::now();
       }
       if (frac_mech) {
-        // Aperture from the joints' opening (eq 2), the volume change of the nodes (eq 3), then the update.
+        // Aperture from the joints' opening (eq 2), the nodes' new room and its pressure (eq 3), then the update.
         auto& fr = *st.fracture;
         auto& me = *st.mech;
         coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
                                     fr.transmissivity.span());
         coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
-                                  fr.conductive.cspan(), fr.volume.span(), fr.dvolume.span());
-        // Subcycles at the fracture's own stable step for the new apertures (cubic law: V / T ~ 1/a^2),
-        // the walls' volume change spread evenly over them.
+                                  fr.conductive.cspan(), fr.volume.span());
+        fracture_flow::pressure_from_fluid(b, fr.nodes(), fr.bulk_modulus, fr.fluid.cspan());
+        // Subcycles at the fracture's own stable step for the new apertures (cubic law: V / T ~ 1/a^2).
         frac_step = p.dt_safety * fracture_flow::critical_dt(b, fr.nodes(), fr.segments(), fr.bulk_modulus,
                                                              fr.dt_node.span());
         rep.critical_dt["fracture_flow"] = std::fmin(rep.critical_dt["fracture_flow"], frac_step / p.dt_safety);
@@ -482,8 +492,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         const real h_sub = h / n_sub;
         for (long long k = 0; k < n_sub; ++k) {
           fracture_flow::segment_fluxes(b, fr.segments(), fr.pressure.cspan(), no_real, fr.q.span(), fr.ex.span());
-          fracture_flow::update_pressure(b, fr.nodes(), fr.segments(), fr.q.cspan(), fr.ex.cspan(), fr.bulk_modulus,
-                                         h_sub, frac_dt, fr.dvolume.cspan(), h);
+          fracture_flow::update_fluid(b, fr.nodes(), fr.segments(), fr.q.cspan(), fr.ex.cspan(), fr.bulk_modulus,
+                                      h_sub, fr.fluid.span());
         }
         frac_substeps += n_sub;
         fence(b);

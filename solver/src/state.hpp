@@ -85,7 +85,7 @@ struct FractureFlowState {
   real bulk_modulus;
   // Coupled to mechanics (coupling.hpp): the joint corners of each segment, apertures, volume changes.
   Array<idx, B> link_corner, link_joint;
-  Array<real, B> aperture0, permeability, aperture, dvolume;
+  Array<real, B> aperture0, permeability, aperture, fluid;  // fluid: volume held per node [m^2]
   Array<std::int8_t, B> conductive, dormant;
 
   coupling::FractureLink link(Span<const real> damage) const {
@@ -168,6 +168,7 @@ struct MechanicsState {
   Array<real, B> c_force, x_search, y_search;
   Array<real, B> area_prev;  // per triangle, at the end of the last step (coupling.hpp)
   Array<idx, B> j_end_fnode;  // 2 per joint: fracture node at each end when fracture flow is coupled, else -1
+  Array<idx, B> j_segment;    // 1 per joint: the fracture segment on it when coupled, else -1
   idx searched_broken = -1;  // broken joints at the last search
   long long searches = 0;
 

@@ -186,8 +186,9 @@ TEST(Coupling, InjectionDrivesAFractureAlongItsPathOnly) {
 }
 
 TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {
-  // Water's bulk modulus on this growth scene: the opening notch makes the fracture step collapse.
-  const std::string s = growth_scene("0.4", "2.2e9");
+  // Water's bulk modulus and a nearly inviscid fluid on this growth scene: the fracture's stable step,
+  // 12 mu L^2 / (K a^2), collapses as the notch opens.
+  const std::string s = growth_scene("0.4", "2.2e9\nviscosity = 1.0e-9");
   const Model m = test::model_from_scene(s);
   const std::string dir = test::temp_dir();
   const RunOptions o = test::written_model(m, dir);

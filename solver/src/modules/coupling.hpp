@@ -70,19 +70,16 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
   });
 }
 
-/// Fracture-node volumes sum a L / 2 from the current apertures (dormant segments have a = 0); `dvolume` gets the change since the last
-/// call (the volume term of eq 3) and `volume` the new value.
+/// Fracture-node volumes (room for fluid) sum a L / 2 from the current apertures; dormant segments have a = 0.
 template <class B>
 void fracture_volume(B, Span<const idx> seg_begin, Span<const idx> seg, Span<const real> length,
-                     Span<const real> aperture, Span<const std::int8_t> conductive, Span<real> volume,
-                     Span<real> dvolume) {
+                     Span<const real> aperture, Span<const std::int8_t> conductive, Span<real> volume) {
   forall(B{}, volume.size, HFDEM_LAMBDA(idx c) {
     real v = 0;
     for (idx k = seg_begin[c]; k < seg_begin[c + 1]; ++k) {
       const idx g = seg[k];
       if (conductive[g]) v += 0.5 * aperture[g] * length[g];
     }
-    dvolume[c] = v - volume[c];
     volume[c] = v;
   });
 }

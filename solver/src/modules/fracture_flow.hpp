@@ -64,29 +64,70 @@ void segment_fluxes(B b, SegmentView s, Span<const real> pf, Span<const real> po
   });
 }
 
-/// Gathers segment and exchange fluxes per fracture node in CSR order (junctions take all branches)
-/// and advances free active nodes by dt (eq 3, 18), or by `dt * dt_node[c]` when `dt_node` is given.
+/// Net inflow of fracture node c [m^2/s]: its boundary inflow, the segment fluxes gathered in CSR order
+/// (junctions take all branches) and, when `ex` is given, less what leaves into both faces (eq 17).
+HFDEM_HD inline real net_inflow(const NodeView& n, const SegmentView& s, Span<const real> q, Span<const real> ex, idx c) {
+  real in = n.inflow[c];
+  for (idx k = n.seg_begin[c]; k < n.seg_begin[c + 1]; ++k) {
+    const idx g = n.seg[k];
+    const int end = s.node[2 * g] == c ? 0 : 1;
+    in += end == 0 ? -q[g] : q[g];
+    if (ex.size > 0) in -= ex[4 * g + end] + ex[4 * g + 2 + end];
+  }
+  return in;
+}
+
+/// Advances free active nodes by dt (eq 3, 18), or by `dt * dt_node[c]` when `dt_node` is given.
 template <class B>
 void update_pressure(B b, NodeView n, SegmentView s, Span<const real> q, Span<const real> ex, real bulk_modulus,
-                     real dt, Span<const real> dt_node = {}, Span<const real> dvolume = {}, real dv_span = 0) {
-  // dvolume: the walls' volume change over dv_span (>= dt when subcycled), taken at its mean rate.
-  const real dv_time = dv_span > 0 ? dv_span : dt;
-  const bool with_ex = ex.size > 0, local = dt_node.size > 0, with_dv = dvolume.size > 0;
+                     real dt, Span<const real> dt_node = {}) {
+  const bool local = dt_node.size > 0;
   forall(b, n.count, HFDEM_LAMBDA(idx c) {
     if (n.fixed[c]) {
       n.pressure[c] = n.fixed_value[c];
       return;
     }
     if (!(n.volume[c] > 0) || (local && !(dt_node[c] < 1e299))) return;
-    real in = n.inflow[c];
-    for (idx k = n.seg_begin[c]; k < n.seg_begin[c + 1]; ++k) {
-      const idx g = n.seg[k];
-      const int end = s.node[2 * g] == c ? 0 : 1;
-      in += end == 0 ? -q[g] : q[g];
-      if (with_ex) in -= ex[4 * g + end] + ex[4 * g + 2 + end];  // eq 17: what leaves into both faces
+    n.pressure[c] = updated_pressure(n.pressure[c], bulk_modulus, net_inflow(n, s, q, ex, c), n.volume[c],
+                                     local ? dt * dt_node[c] : dt);
+  });
+}
+
+/// Pressure of a node holding fluid volume `fluid` in room `volume` (eq 3 integrated, linear compressibility):
+/// K (fluid - volume) / volume while filled; a node with less fluid than room cavitates at zero pressure.
+HFDEM_HD inline real fluid_pressure(real fluid, real volume, real bulk_modulus) {
+  return fluid > volume ? bulk_modulus * (fluid - volume) / volume : 0.0;
+}
+
+/// Coupled update (walls moving): each free active node's fluid volume gains its net inflow over dt and
+/// its pressure follows from the current room (eq 3). Mass is conserved exactly; opening faster than the
+/// fluid arrives leaves a dry lag at zero pressure instead of unbounded suction.
+template <class B>
+void update_fluid(B b, NodeView n, SegmentView s, Span<const real> q, Span<const real> ex, real bulk_modulus,
+                  real dt, Span<real> fluid) {
+  forall(b, n.count, HFDEM_LAMBDA(idx c) {
+    if (n.fixed[c]) {
+      n.pressure[c] = n.fixed_value[c];
+      fluid[c] = n.volume[c] * (1 + n.fixed_value[c] / bulk_modulus);
+      return;
     }
-    if (with_dv) in -= dvolume[c] / dv_time;  // eq 3: the walls moving apart make room
-    n.pressure[c] = updated_pressure(n.pressure[c], bulk_modulus, in, n.volume[c], local ? dt * dt_node[c] : dt);
+    if (!(n.volume[c] > 0)) return;
+    fluid[c] += net_inflow(n, s, q, ex, c) * dt;
+    n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
+  });
+}
+
+/// Fluid volume of every node at its current pressure and room, V (1 + p / K) (start and restart).
+template <class B>
+void fluid_from_pressure(B b, NodeView n, real bulk_modulus, Span<real> fluid) {
+  forall(b, n.count, HFDEM_LAMBDA(idx c) { fluid[c] = n.volume[c] * (1 + n.pressure[c] / bulk_modulus); });
+}
+
+/// Pressure of every active node from its fluid volume and current room (after the walls moved).
+template <class B>
+void pressure_from_fluid(B b, NodeView n, real bulk_modulus, Span<const real> fluid) {
+  forall(b, n.count, HFDEM_LAMBDA(idx c) {
+    if (!n.fixed[c] && n.volume[c] > 0) n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
   });
 }
 

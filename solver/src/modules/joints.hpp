@@ -98,9 +98,13 @@ struct Loading {
 /// Forces of every joint on its four corners into `force` (8 per joint), damage and breakage at time t.
 /// Fluid in the fracture on a joint (eq 23): the fracture node at each end of the joint (2 per joint, -1
 /// none) and the fracture pressures; it acts once the joint is broken. Empty when not coupled.
+/// With `segment` (the fracture segment on each joint, -1 none) and the segments' `aperture`, the flow's
+/// viscous drag a (p_0 - p_1) / 2 pulls each wall along the flow (eq 24).
 struct FluidLoad {
   Span<const idx> end_node;
   Span<const real> pressure;
+  Span<const idx> segment;
+  Span<const real> aperture;
 };
 
 template <class B>
@@ -162,17 +166,25 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       }
     }
     const real half = 0.5 * len;
+    const bool wet = fluid.end_node.size > 0 && damage >= 1;
+    real pf[2] = {0, 0};
+    for (int i = 0; i < 2; ++i) {
+      const idx fn = wet ? fluid.end_node[2 * k + i] : -1;
+      pf[i] = fn >= 0 ? fluid.pressure[fn] : 0.0;
+    }
+    // eq 24: drag on each wall, half per node, the same way on both walls
+    const idx sg = wet && fluid.segment.size > 0 ? fluid.segment[k] : -1;
+    const real drag = sg >= 0 && fluid.end_node[2 * k] >= 0 && fluid.end_node[2 * k + 1] >= 0
+                          ? 0.25 * fluid.aperture[sg] * (pf[0] - pf[1]) : 0.0;
     real w = 0;
     for (int i = 0; i < 2; ++i) {
       // eq 23: the fracture pressure at this end pushes the two faces apart
-      const idx fn = fluid.end_node.size > 0 && damage >= 1 ? fluid.end_node[2 * k + i] : -1;
-      const real pf = fn >= 0 ? fluid.pressure[fn] : 0.0;
-      const real fx = ((sn[i] - pf) * nx + tau[i] * tx) * half, fy = ((sn[i] - pf) * ny + tau[i] * ty) * half;
+      const real fx = ((sn[i] - pf[i]) * nx + tau[i] * tx) * half, fy = ((sn[i] - pf[i]) * ny + tau[i] * ty) * half;
       // side 0 node i is na[i]; its partner on side 1 is nb[i] (side 1 node 1 - i)
-      force[8 * k + 2 * i] = fx;
-      force[8 * k + 2 * i + 1] = fy;
-      force[8 * k + 4 + 2 * (1 - i)] = -fx;
-      force[8 * k + 4 + 2 * (1 - i) + 1] = -fy;
+      force[8 * k + 2 * i] = fx + drag * tx;
+      force[8 * k + 2 * i + 1] = fy + drag * ty;
+      force[8 * k + 4 + 2 * (1 - i)] = -fx + drag * tx;
+      force[8 * k + 4 + 2 * (1 - i) + 1] = -fy + drag * ty;
       w += half * ((sn[i] - p.visc * in[i].rn * (damage < 1)) * in[i].rn + (tau[i] - p.visc * in[i].rt * (damage < 1)) * in[i].rt);
     }
     j.work[k] += dt * w;
