@@ -3,12 +3,14 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
 #include "backend/array.hpp"
 #include "error.hpp"
 #include "model.hpp"
+#include "schema.hpp"
 #include "simulation.hpp"
 
 using namespace hfdem;
@@ -16,18 +18,28 @@ using namespace hfdem;
 namespace {
 const char* kUsage =
     "usage: hfdem-solve MODEL.h5 -o RESULTS.h5 [--backend cpu|cuda] [--threads N] [--steady direct|explicit]\n"
-    "                   [--max-steps N] [--no-progress] [--quiet]\n"
+    "                   [--max-steps N] [--fields F1,F2,...] [--no-progress] [--quiet]\n"
     "       hfdem-solve --restart RESULTS.h5 [-o RESULTS.h5] [--backend ...] [--threads N]\n"
     "       hfdem-solve --version\n"
     "  Runs the physics modules the model's scene switches on and writes an HDF5 time series.\n"
     "  --steady direct    a steady flow-only scene is solved as one sparse system (default)\n"
     "  --steady explicit  it is marched in time until the steady criterion holds\n"
     "  --max-steps N      stop after N steps in total, as if interrupted (outputs finalized)\n"
+    "  --fields LIST      write only these fields per output (smaller files; no restart from them)\n"
     "  --restart FILE     continue an interrupted run (or a killed run's FILE.tmp) from its last output;\n"
     "                     the results go to -o (default: FILE, without .tmp)\n"
     "  Ctrl-C / SIGTERM   stop at the next step with the outputs so far finalized (exit 130)\n";
 
 bool built_with_cuda();
+
+bool known_field(const std::string& f) {
+  using namespace schema;
+  for (const char* k : {kPorePressure, kFracturePressure, kDisplacementX, kDisplacementY, kVelocityX, kVelocityY,
+                        kStressXX, kStressYY, kStressXY, kDamage, kBreakTime, kBreakMode, kSlip, kJointWork,
+                        kAperture, kFractureFluid, kBoundaryForce})
+    if (f == k) return true;
+  return false;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -68,6 +80,16 @@ int main(int argc, char** argv) {
         const long long n = std::strtoll(v.c_str(), &end, 10);
         if (!end || *end || n < 1) throw Error("--max-steps: expected a positive integer (got \"" + v + "\")");
         o.max_steps = n;
+      } else if (a == "--fields") {
+        const std::string v = next();
+        std::size_t b = 0;
+        while (b <= v.size()) {
+          const std::size_t e = std::min(v.find(',', b), v.size());
+          const std::string f = v.substr(b, e - b);
+          if (!known_field(f)) throw Error("--fields: unknown field \"" + f + "\" (see docs/formats.md)");
+          o.fields.push_back(f);
+          b = e + 1;
+        }
       } else if (a == "--restart") restart = next();
       else if (a == "--no-progress") no_progress = true;
       else if (a == "--quiet") o.quiet = true;

@@ -18,6 +18,8 @@ struct RunOptions {
   std::string steady_route = "direct";
   /// Stop (as if interrupted) after this many steps in total; 0 = no limit.
   long long max_steps = 0;
+  /// Write only these fields per output (empty: all). Such results cannot be restarted from.
+  std::vector<std::string> fields;
   /// Continue a stopped run: its results file (the new file starts as a copy of it) and its last state.
   std::string restart_path;
   double restart_time = 0, restart_next_output = 0;

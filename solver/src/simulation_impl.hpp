@@ -366,6 +366,9 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       f[schema::kAperture] = st.fracture->aperture.download();
       f[schema::kFractureFluid] = st.fracture->fluid.download();
     }
+    if (!o.fields.empty())
+      for (auto it = f.begin(); it != f.end();)
+        it = std::find(o.fields.begin(), o.fields.end(), it->first) == o.fields.end() ? f.erase(it) : std::next(it);
     out.write_output(t, rep.steps, next_out, f);
     t_out += detail::seconds_since(t0);
   };

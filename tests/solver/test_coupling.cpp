@@ -185,6 +185,36 @@ TEST(Coupling, InjectionDrivesAFractureAlongItsPathOnly) {
   }
 }
 
+TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluid) {
+  // Impermeable rock, no boundary outflow: the fluid the fracture nodes hold grows by exactly Q t,
+  // through breakage, newly opened (cavitated) nodes and subcycling.
+  const std::string s = growth_scene("0.5", "2.2e7");
+  const Model m = test::model_from_scene(s);
+  const std::string dir = test::temp_dir();
+  const RunOptions o = test::written_model(m, dir);
+  run_cpu(m, o);
+  const long long n = test::output_count(o.results_path);
+  ASSERT_EQ(n, 5);
+  auto held = [&](long long i) {
+    double v = 0;
+    for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) v += f;
+    return v;
+  };
+  const double v0 = held(0);
+  int cavitated = 0;
+  for (long long i = 1; i < n; ++i) {
+    const double injected = 1e-4 * test::output_time(o.results_path, i);
+    EXPECT_NEAR(held(i) - v0, injected, 1e-6 * injected) << "output " << i;
+    const auto pf = test::output_field(o.results_path, i, schema::kFracturePressure);
+    const auto fl = test::output_field(o.results_path, i, schema::kFractureFluid);
+    for (idx c = 0; c < m.n_fnodes(); ++c) {
+      EXPECT_GE(pf[c], 0.0) << "fracture node " << c << " in tension at output " << i;
+      cavitated += fl[c] > 0 && pf[c] == 0;
+    }
+  }
+  std::printf("fluid balance: %d cavitated node-outputs\n", cavitated);
+}
+
 TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {
   // Water's bulk modulus and a nearly inviscid fluid on this growth scene: the fracture's stable step,
   // 12 mu L^2 / (K a^2), collapses as the notch opens.
