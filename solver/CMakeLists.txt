@@ -3,7 +3,7 @@ add_library(hfdem_model STATIC src/h5file.cpp src/model_io.cpp)
 target_include_directories(hfdem_model PUBLIC src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hfdem_model PUBLIC ${HDF5_C_LIBRARIES})
 
-set(solver_sources src/state.cpp src/mechanics_setup.cpp src/contact_search.cpp src/steady.cpp src/results_io.cpp src/progress.cpp src/stop.cpp
+set(solver_sources src/state.cpp src/mechanics_setup.cpp src/contact_search.cpp src/steady.cpp src/fracture_implicit.cpp src/results_io.cpp src/progress.cpp src/stop.cpp
     src/backend/backend_common.cpp src/backend/backend_cpu.cpp)
 if(HFDEM_CUDA)
   list(APPEND solver_sources src/backend/backend_cuda.cu src/backend/backend_cuda_rt.cu)

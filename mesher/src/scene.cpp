@@ -296,6 +296,12 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     p.steady = t.boolean("steady", false);
     p.steady_tolerance = t.positive("steady_tolerance", p.steady_tolerance);
     p.dt_safety = t.in_range("dt_safety", p.dt_safety, 0, 1, true, false);
+    const std::string scheme = t.string("fracture_flow", "explicit");
+    if (scheme != "explicit" && scheme != "implicit")
+      t.fail("fracture_flow", "expected \"explicit\" or \"implicit\" (got \"" + scheme + "\")");
+    p.fracture_implicit = scheme == "implicit";
+    if (p.fracture_implicit && !(p.physics.fracture_flow && p.physics.mechanics && !p.physics.pore_flow))
+      t.fail("fracture_flow", "\"implicit\" is for fracture_flow coupled to mechanics, without pore_flow");
     t.finish();
   }
   {

@@ -33,6 +33,7 @@ struct Params {
   bool steady = false;
   double steady_tolerance = 1e-6;  // largest |dp/dt| / pressure scale [1/s]
   double dt_safety = 0.9;          // fraction of each module's critical step
+  bool fracture_implicit = false;  // [time] fracture_flow = "implicit": backward Euler (coupled runs)
   // Mechanics (docs/scene.md [mechanics], [in_situ_stress]).
   double damping = -1;             // viscous damping mu of eq 21 [Pa s]; -1: half of critical (docs/numerics.md)
   double mass_damping = 0;         // nodal damping force -c m v [1/s]

@@ -69,6 +69,7 @@ void for_each_switch(P& p, F f) {
   f("gravity", p.physics.gravity);
   f("contact", p.physics.contact);
   f("steady", p.steady);
+  f("fracture_implicit", p.fracture_implicit);
 }
 
 void write_params(hid_t g, const Params& p) {

@@ -13,6 +13,7 @@
 
 #include "backend/array.hpp"
 #include "contact_search.hpp"
+#include "fracture_implicit.hpp"
 #include "error.hpp"
 #include "progress.hpp"
 #include "results_io.hpp"
@@ -276,6 +277,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   real dt = 1e300;
   real frac_step = 1e300;  // stable step of fracture flow (subcycled when coupled to mechanics)
   long long frac_substeps = 0;
+  std::optional<ImplicitFractureFlow> implicit;  // time.fracture_flow = "implicit"
   if (st.pore) {
     const Span<const real> seg_ex = st.fracture ? st.fracture->exchange.cspan() : no_real;
     const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(), seg_ex,
@@ -345,8 +347,10 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       std::fprintf(stderr, "hfdem-solve: %s: critical step %.4g s (safety %.2f)\n", mod.c_str(), c, p.dt_safety);
   if (st.mech && su.mech.contact) search_contacts(b, *st.mech, su.mech, m);
   if (st.mech && st.fracture && !o.quiet)
-    std::fprintf(stderr, "hfdem-solve: fracture_flow: subcycled inside each mechanics step at its own step, "
-                         "re-evaluated every step from the apertures\n");
+    std::fprintf(stderr, p.fracture_implicit
+                             ? "hfdem-solve: fracture_flow: implicit (backward Euler), one solve per mechanics step\n"
+                             : "hfdem-solve: fracture_flow: subcycled inside each mechanics step at its own step, "
+                               "re-evaluated every step from the apertures\n");
   if (st.mech && !o.quiet)
     std::fprintf(stderr,
                  "hfdem-solve: mechanics: P-wave speed %.4g m/s, smallest height %.4g m, element / joint frequency "
@@ -423,6 +427,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     double rate = INFINITY;
     double t_pore = 0, t_frac = 0, t_mech = 0;
     const bool frac_mech = st.fracture && st.mech;  // apertures follow the joints: steps re-checked
+    if (frac_mech && p.fracture_implicit) implicit.emplace(m, su.fracture, st.fracture->bulk_modulus);
     Progress bar(o.progress, t_end);
     bool wrote_last = true;
     const real scale = std::fmax(st.pore ? su.pore.pressure_scale : 0.0, st.fracture ? su.fracture.pressure_scale : 0.0);
@@ -478,6 +483,19 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
                                   fr.conductive.cspan(), fr.volume.span());
         fracture_flow::pressure_from_fluid(b, fr.nodes(), fr.bulk_modulus, fr.fluid.cspan());
+        if (implicit) {  // transfer: the fracture network's state, once per step (small next to the solid)
+          std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download();
+          implicit->step(h, fr.transmissivity.download(), fr.volume.download(), fluid, pf);
+          fr.fluid.upload(fluid);
+          fr.pressure.upload(pf);
+          ++frac_substeps;
+          fence(b);
+          t_frac += detail::seconds_since(t0);
+          t0 = Clock::now();
+        }
+      }
+      if (frac_mech && !implicit) {
+        auto& fr = *st.fracture;
         // Subcycles at the fracture's own stable step for the new apertures (cubic law: V / T ~ 1/a^2).
         frac_step = p.dt_safety * fracture_flow::critical_dt(b, fr.nodes(), fr.segments(), fr.bulk_modulus,
                                                              fr.dt_node.span());
@@ -604,6 +622,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     nums["wave_speed"] = su.mech.wave_speed;
     nums["contact_searches"] = double(me.searches);
     if (st.fracture) nums["fracture_flow_steps"] = double(frac_substeps);
+    if (implicit) nums["fracture_implicit_solves"] = double(implicit->solves());
     nums["contact_pairs"] = double(me.c_node.size());
     nums["damping"] = su.mech.material.eta;
   }

@@ -336,3 +336,15 @@ TEST(SceneMechanics, BoundarySelectionErrors) {
                             "friction_angle = 90.0\n")),
               HasSubstr("fracture[0].friction_angle: must be in [0, 90)"));
 }
+
+TEST(SceneMechanics, ImplicitFractureFlowIsForCoupledFractureFlowOnly) {
+  EXPECT_THAT(error_of(mech("[time]\nfracture_flow = \"implicit\"\n")),
+              HasSubstr("time.fracture_flow: \"implicit\" is for fracture_flow coupled to mechanics"));
+  EXPECT_THAT(error_of(mech("[time]\nfracture_flow = \"backward\"\n")),
+              HasSubstr("time.fracture_flow: expected \"explicit\" or \"implicit\" (got \"backward\")"));
+  const Scene s = parse_scene(
+      mech("fracture_flow = true\n[[fracture]]\nfrom = [0.5, 0.5]\nto = [1.5, 0.5]\n[time]\nfracture_flow = \"implicit\"\n"),
+      kFile);
+  EXPECT_TRUE(s.params.fracture_implicit);
+  EXPECT_FALSE(parse_scene(mech(), kFile).params.fracture_implicit);
+}

@@ -185,34 +185,44 @@ TEST(Coupling, InjectionDrivesAFractureAlongItsPathOnly) {
   }
 }
 
-TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluid) {
+TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluidWithEitherScheme) {
   // Impermeable rock, no boundary outflow: the fluid the fracture nodes hold grows by exactly Q t,
-  // through breakage, newly opened (cavitated) nodes and subcycling.
-  const std::string s = growth_scene("0.5", "2.2e7");
-  const Model m = test::model_from_scene(s);
-  const std::string dir = test::temp_dir();
-  const RunOptions o = test::written_model(m, dir);
-  run_cpu(m, o);
-  const long long n = test::output_count(o.results_path);
-  ASSERT_EQ(n, 5);
-  auto held = [&](long long i) {
-    double v = 0;
-    for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) v += f;
-    return v;
-  };
-  const double v0 = held(0);
-  int cavitated = 0;
-  for (long long i = 1; i < n; ++i) {
-    const double injected = 1e-4 * test::output_time(o.results_path, i);
-    EXPECT_NEAR(held(i) - v0, injected, 1e-6 * injected) << "output " << i;
-    const auto pf = test::output_field(o.results_path, i, schema::kFracturePressure);
-    const auto fl = test::output_field(o.results_path, i, schema::kFractureFluid);
-    for (idx c = 0; c < m.n_fnodes(); ++c) {
-      EXPECT_GE(pf[c], 0.0) << "fracture node " << c << " in tension at output " << i;
-      cavitated += fl[c] > 0 && pf[c] == 0;
+  // through breakage, newly opened (cavitated) nodes, and explicit subcycling or implicit steps.
+  // The two schemes agree on the inlet aperture.
+  double inlet[2] = {0, 0};
+  for (int implicit = 0; implicit < 2; ++implicit) {
+    const std::string s = growth_scene("0.5", "2.2e7") + (implicit ? "fracture_flow = \"implicit\"\n" : "");
+    const Model m = test::model_from_scene(s);
+    ASSERT_EQ(m.params.fracture_implicit, implicit == 1);
+    const std::string dir = test::temp_dir();
+    const RunOptions o = test::written_model(m, dir);
+    run_cpu(m, o);
+    const long long n = test::output_count(o.results_path);
+    ASSERT_EQ(n, 5);
+    auto held = [&](long long i) {
+      double v = 0;
+      for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) v += f;
+      return v;
+    };
+    const double v0 = held(0);
+    int cavitated = 0;
+    for (long long i = 1; i < n; ++i) {
+      const double injected = 1e-4 * test::output_time(o.results_path, i);
+      EXPECT_NEAR(held(i) - v0, injected, 1e-6 * injected) << "output " << i << (implicit ? " (implicit)" : "");
+      const auto pf = test::output_field(o.results_path, i, schema::kFracturePressure);
+      const auto fl = test::output_field(o.results_path, i, schema::kFractureFluid);
+      for (idx c = 0; c < m.n_fnodes(); ++c) {
+        EXPECT_GE(pf[c], 0.0) << "fracture node " << c << " in tension at output " << i;
+        cavitated += fl[c] > 0 && pf[c] == 0;
+      }
     }
+    const auto ap = test::output_field(o.results_path, n - 1, schema::kAperture);
+    const idx c = m.inj_node[0];
+    for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) inlet[implicit] += ap[m.fnode_seg[k]] / 2;
+    std::printf("fluid balance (%s): %d cavitated node-outputs, inlet aperture %.5g m\n",
+                implicit ? "implicit" : "explicit", cavitated, inlet[implicit]);
   }
-  std::printf("fluid balance: %d cavitated node-outputs\n", cavitated);
+  EXPECT_NEAR(inlet[1], inlet[0], 0.02 * inlet[0]);
 }
 
 TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {

@@ -1,0 +1,109 @@
+// Backward-Euler fracture flow (see fracture_implicit.hpp).
+#include "fracture_implicit.hpp"
+
+#include <Eigen/SparseCholesky>
+
+#include <cmath>
+#include <cstdio>
+
+#include "error.hpp"
+
+namespace hfdem {
+
+ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus)
+    : node_(m.fseg_node.begin(), m.fseg_node.end()),
+      length_(fs.length),
+      head_drop_(fs.head_drop),
+      inflow_(fs.inflow),
+      fixed_value_(fs.fixed_value),
+      fixed_(fs.fixed),
+      cavitated_(fs.volume.size(), 0),
+      bulk_modulus_(bulk_modulus) {}
+
+int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::vector<real>& V,
+                               std::vector<real>& fluid, std::vector<real>& p) {
+  const idx nc = static_cast<idx>(V.size()), ns = static_cast<idx>(length_.size());
+  const real K = bulk_modulus_;
+  std::vector<real> fluid_new(fluid);
+  std::vector<int> uid(nc);
+  for (int pass = 1; pass <= 50; ++pass) {
+    // Unknowns: free active nodes not cavitated. Known: fixed (their value), cavitated (0).
+    int n = 0;
+    for (idx c = 0; c < nc; ++c) {
+      if (!fixed_[c] && V[c] > 0 && !cavitated_[c]) uid[c] = n++;
+      else uid[c] = -1;
+      if (fixed_[c]) p[c] = fixed_value_[c];
+      else if (cavitated_[c] && V[c] > 0) p[c] = 0;
+    }
+    // Row i: (V_i/K) p_i + h sum_g T_g/L_g (p_i - p_j) = fluid_i - V_i + h (Q_i + gravity terms)  (eq 1-3)
+    std::vector<Eigen::Triplet<double>> tr;
+    tr.reserve(static_cast<std::size_t>(n + 4 * ns));
+    Eigen::VectorXd rhs(n);
+    for (idx c = 0; c < nc; ++c)
+      if (uid[c] >= 0) {
+        tr.emplace_back(uid[c], uid[c], V[c] / K);
+        rhs[uid[c]] = fluid[c] - V[c] + h * inflow_[c];
+      }
+    for (idx g = 0; g < ns; ++g) {
+      if (!(T[g] > 0)) continue;
+      const real cg = h * T[g] / length_[g];
+      const idx a = node_[2 * g], b = node_[2 * g + 1];
+      const int ua = uid[a], ub = uid[b];
+      // flux a -> b: T (p_a - p_b + head_drop) / L
+      if (ua >= 0) {
+        tr.emplace_back(ua, ua, cg);
+        rhs[ua] -= cg * head_drop_[g];
+        if (ub >= 0) tr.emplace_back(ua, ub, -cg);
+        else rhs[ua] += cg * p[b];
+      }
+      if (ub >= 0) {
+        tr.emplace_back(ub, ub, cg);
+        rhs[ub] += cg * head_drop_[g];
+        if (ua >= 0) tr.emplace_back(ub, ua, -cg);
+        else rhs[ub] += cg * p[a];
+      }
+    }
+    if (n > 0) {
+      Eigen::SparseMatrix<double> A(n, n);
+      A.setFromTriplets(tr.begin(), tr.end());
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+      if (solver.info() != Eigen::Success) throw Error("fracture_flow (implicit): the system could not be factorized");
+      const Eigen::VectorXd x = solver.solve(rhs);
+      for (idx c = 0; c < nc; ++c)
+        if (uid[c] >= 0) p[c] = x[uid[c]];
+    }
+    ++solves_;
+    // Fluid of the known nodes from the fluxes; the active set changes where a sign is wrong.
+    for (idx c = 0; c < nc; ++c) fluid_new[c] = (uid[c] < 0 && !fixed_[c] && V[c] > 0) ? fluid[c] + h * inflow_[c] : 0;
+    for (idx g = 0; g < ns; ++g) {
+      if (!(T[g] > 0)) continue;
+      const idx a = node_[2 * g], b = node_[2 * g + 1];
+      const real q = h * T[g] * (p[a] - p[b] + head_drop_[g]) / length_[g];
+      fluid_new[a] -= q;
+      fluid_new[b] += q;
+    }
+    bool changed = false;
+    for (idx c = 0; c < nc; ++c) {
+      if (fixed_[c] || !(V[c] > 0)) continue;
+      if (uid[c] >= 0 && p[c] < 0) {
+        cavitated_[c] = 1;
+        changed = true;
+      } else if (uid[c] < 0 && fluid_new[c] > V[c]) {
+        cavitated_[c] = 0;
+        changed = true;
+      }
+    }
+    if (!changed) {
+      for (idx c = 0; c < nc; ++c) {
+        if (fixed_[c]) fluid[c] = V[c] * (1 + fixed_value_[c] / K);
+        else if (!(V[c] > 0)) continue;
+        else if (uid[c] >= 0) fluid[c] = V[c] * (1 + p[c] / K);
+        else fluid[c] = fluid_new[c];
+      }
+      return pass;
+    }
+  }
+  throw Error("fracture_flow (implicit): the set of cavitated nodes did not settle in 50 solves");
+}
+
+}  // namespace hfdem
