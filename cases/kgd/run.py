@@ -67,6 +67,53 @@ def run(cmd, log, name):
     return time.time() - t0, r.stdout
 
 
+def solve_and_check(a, name, out, scene_path, ref, size, log):
+    """Mesh (at `size` along the path, or the scene's), solve, post; returns the rows and the run's numbers."""
+    post = os.path.join(a.bin, "hfdem-post")
+    wall, steps, triangles = float("nan"), float("nan"), float("nan")
+    if a.results:
+        results = a.results
+    else:
+        stem = os.path.splitext(os.path.basename(scene_path))[0] + ("-h%g" % size if size else "")
+        model, results = os.path.join(out, stem + "-model.h5"), os.path.join(out, stem + "-results.h5")
+        cmd = [os.path.join(a.bin, "hfdem-mesh"), scene_path, "-o", model, "--quiet"]
+        if size:
+            cmd += ["--fracture-size", str(size)]
+        run(cmd, log, name)
+        cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--no-progress", "--backend", a.backend]
+        if a.threads:
+            cmd += ["--threads", a.threads]
+        t0 = time.time()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        wall = time.time() - t0
+        log.write("$ " + " ".join(cmd) + "\n" + r.stdout + r.stderr)
+        if r.returncode != 0:
+            sys.exit("%s: hfdem-solve failed (exit %d): %s" % (name, r.returncode,
+                                                              " ".join(r.stderr.strip().splitlines()[-1:])))
+        m = re.search(r"\): (\d+) steps to", r.stderr)
+        steps = int(m.group(1)) if m else float("nan")
+    _, info = run([post, "info", results], log, name)
+    m = re.search(r"triangles (\d+)", info)
+    triangles = int(m.group(1)) if m else float("nan")
+    _, txt = run([post, "fractures", results], log, name)
+    rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(txt.strip().splitlines())]
+    length = ref.length_m if a.regime == "M" else ref.length_k
+    aperture = ref.aperture_m if a.regime == "M" else ref.aperture_k
+    # M: the width at the injection (the middle of a symmetric fracture). K: the widest, which is the
+    # middle also when the nearly uniform pressure lets the fracture grow off-centre (README.md).
+    col = "injection_aperture" if a.regime == "M" else "max_aperture"
+    table = []
+    for r in rows:
+        t = r["time"]
+        if t <= 0:
+            continue
+        table.append((t, r["hf_half_length"], length(t), r["hf_half_length"] / length(t) - 1, r[col], aperture(t),
+                      r[col] / aperture(t) - 1, r["injection_pressure"], t >= a.after - 1e-9))
+    if not any(row[8] for row in table):
+        sys.exit("%s: no output at or after t = %g s to check" % (name, a.after))
+    return table, wall, steps, triangles, col
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", default=HERE, help="case folder (scene files, out/)")
@@ -76,6 +123,7 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin"))
     ap.add_argument("--backend", default="cpu")
     ap.add_argument("--threads", default="")
+    ap.add_argument("--sizes", default="", help="comma-separated element sizes along the path (default: the scene's)")
     ap.add_argument("--figures", action="store_true")
     ap.add_argument("--results", default="", help="check these results instead of running (e.g. from a GPU)")
     a = ap.parse_args()
@@ -83,58 +131,44 @@ def main():
     out = os.path.join(a.case, "out")
     os.makedirs(out, exist_ok=True)
     scene_path = os.path.join(a.case, a.scene)
-    scene = open(scene_path).read()
-    ref = Reference(scene)
+    ref = Reference(open(scene_path).read())
     log = open(os.path.join(out, "log.txt"), "w")
-    post = os.path.join(a.bin, "hfdem-post")
-    wall = float("nan")
-    if a.results:
-        results = a.results
-    else:
-        stem = os.path.splitext(a.scene)[0]
-        model, results = os.path.join(out, stem + "-model.h5"), os.path.join(out, stem + "-results.h5")
-        run([os.path.join(a.bin, "hfdem-mesh"), scene_path, "-o", model, "--quiet"], log, name)
-        cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--no-progress", "--backend", a.backend]
-        if a.threads:
-            cmd += ["--threads", a.threads]
-        wall, _ = run(cmd, log, name)
-    _, txt = run([post, "fractures", results], log, name)
-    rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(txt.strip().splitlines())]
-    length = ref.length_m if a.regime == "M" else ref.length_k
-    aperture = ref.aperture_m if a.regime == "M" else ref.aperture_k
-    checked = [r for r in rows if r["time"] >= a.after - 1e-9]
-    if not checked:
-        sys.exit("%s: no output at or after t = %g s to check" % (name, a.after))
-    table = []
-    for r in rows:
-        t = r["time"]
-        if t <= 0:
-            continue
-        el = r["hf_half_length"] / length(t) - 1
-        ew = r["injection_aperture"] / aperture(t) - 1
-        table.append((t, r["hf_half_length"], length(t), el, r["injection_aperture"], aperture(t), ew,
-                      r["injection_pressure"], t >= a.after - 1e-9))
-    with open(os.path.join(out, "check.csv"), "w") as f:
-        f.write("time,half_length,half_length_ref,length_error,inlet_aperture,inlet_aperture_ref,aperture_error,"
-                "inlet_pressure,checked\n")
-        for row in table:
-            f.write("%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n" % row)
+    sizes = [float(x) for x in a.sizes.split(",")] if a.sizes else [0.0]
     vertex = "M-vertex" if a.regime == "M" else "K-vertex"
-    print("%s: %s, dimensionless toughness K = %.3g, solve %.1f s (%s)" % (name, vertex, ref.k, wall, a.backend))
-    for t, l, lr, el, w, wr, ew, p, c in table:
-        print("  t = %6.3f s: half-length %.4g m vs %.4g (%+.1f%%), inlet aperture %.4g m vs %.4g (%+.1f%%)%s"
-              % (t, l, lr, 100 * el, w, wr, 100 * ew, "" if c else "  [start-up]"))
-    worst_l = max(abs(r[3]) for r in table if r[8])
-    worst_w = max(abs(r[6]) for r in table if r[8])
-    if a.figures:
-        figures(out, name, table, ref, a.regime)
-    if not (worst_l <= TOL_LENGTH and worst_w <= TOL_APERTURE):
-        sys.exit("%s: FAILED against the %s from t = %g s: half-length within %.1f%% (tolerance %.0f%%), "
-                 "inlet aperture within %.1f%% (tolerance %.0f%%)"
-                 % (name, vertex, a.after, 100 * worst_l, 100 * TOL_LENGTH, 100 * worst_w, 100 * TOL_APERTURE))
-    print("%s: passed: from t = %g s the half-length is within %.1f%% and the inlet aperture within %.1f%% of "
-          "the %s (tolerances %.0f%%, %.0f%%)" % (name, a.after, 100 * worst_l, 100 * worst_w, vertex,
-                                                 100 * TOL_LENGTH, 100 * TOL_APERTURE))
+    print("%s: %s, dimensionless toughness K = %.3g" % (name, vertex, ref.k))
+    failed, summary = [], []
+    for size in sizes:
+        table, wall, steps, triangles, col = solve_and_check(a, name, out, scene_path, ref, size, log)
+        label = "path elements %g m" % size if size else "the scene's mesh"
+        print("%s: %s, %s triangles, %s steps, solve %.1f s (%s)" % (name, label, triangles, steps, wall, a.backend))
+        for t, l, lr, el, w, wr, ew, p, c in table:
+            print("  t = %6.3f s: half-length %.4g m vs %.4g (%+.1f%%), %s %.4g m vs %.4g (%+.1f%%)%s"
+                  % (t, l, lr, 100 * el, col, w, wr, 100 * ew, "" if c else "  [start-up]"))
+        worst_l = max(abs(r[3]) for r in table if r[8])
+        worst_w = max(abs(r[6]) for r in table if r[8])
+        summary.append((size, triangles, steps, wall, worst_l, worst_w))
+        if not (worst_l <= TOL_LENGTH and worst_w <= TOL_APERTURE):
+            failed.append("%s: half-length within %.1f%%, %s within %.1f%%" % (label, 100 * worst_l, col, 100 * worst_w))
+        else:
+            print("%s: %s: from t = %g s the half-length is within %.1f%% and the %s within %.1f%% of the %s"
+                  % (name, label, a.after, 100 * worst_l, col, 100 * worst_w, vertex))
+        suffix = ("-h%g" % size) if len(sizes) > 1 else ""
+        with open(os.path.join(out, "check%s.csv" % suffix), "w") as f:
+            f.write("time,half_length,half_length_ref,length_error,aperture,aperture_ref,aperture_error,"
+                    "inlet_pressure,checked\n")
+            for row in table:
+                f.write("%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n" % row)
+        if a.figures and size == sizes[-1]:
+            figures(out, name, table, ref, a.regime)
+    with open(os.path.join(out, "convergence.csv"), "w") as f:
+        f.write("path_element_size,triangles,steps,solve_seconds,max_length_error,max_aperture_error\n")
+        for row in summary:
+            f.write("%g,%s,%s,%.3f,%.6g,%.6g\n" % row)
+    if failed:
+        sys.exit("%s: FAILED against the %s from t = %g s (tolerances %.0f%% on the half-length, %.0f%% on the "
+                 "aperture): %s" % (name, vertex, a.after, 100 * TOL_LENGTH, 100 * TOL_APERTURE, "; ".join(failed)))
+    print("%s: passed (tolerances %.0f%% on the half-length, %.0f%% on the aperture)"
+          % (name, 100 * TOL_LENGTH, 100 * TOL_APERTURE))
 
 
 def figures(out, name, table, ref, regime):
@@ -162,8 +196,8 @@ def figures(out, name, table, ref, regime):
     ax[0].set_ylabel("half-length [m]")
     ax[0].set_title("%s: half-length" % name)
     ax[1].set_xlabel("time [s]")
-    ax[1].set_ylabel("inlet aperture [mm]")
-    ax[1].set_title("%s: aperture at the injection" % name)
+    ax[1].set_ylabel("%s aperture [mm]" % ("inlet" if regime == "M" else "largest"))
+    ax[1].set_title("%s: %s" % (name, "aperture at the injection" if regime == "M" else "width at the middle"))
     for x in ax:
         x.legend(fontsize=8)
     fig.tight_layout()

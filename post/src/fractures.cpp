@@ -121,10 +121,11 @@ std::vector<FractureRow> fracture_rows(const Results& r) {
   for (std::size_t i = 0; i < r.times.size(); ++i) {
     const std::vector<double> damage = r.field(i, schema::kDamage);
     const HydraulicFracture hf = hydraulic_fracture(m, damage, inj);
-    FractureRow row{r.times[i], hf.half_length(), kNaN, kNaN, broken_length(m, damage), hf.wing_a, hf.wing_b};
+    FractureRow row{r.times[i], hf.half_length(), kNaN, kNaN, broken_length(m, damage), hf.wing_a, hf.wing_b, kNaN};
     if (has_aperture) {
       // The open segments at the injection node; all of its segments while none is open.
       const std::vector<double> a = r.field(i, kApertureField);
+      for (const int s : hf.segments) row.max_aperture = std::isnan(row.max_aperture) ? a[s] : std::fmax(row.max_aperture, a[s]);
       double open_sum = 0, all_sum = 0;
       int open_n = 0, all_n = 0;
       for (int k = m.fnode_seg_begin[inj]; k < m.fnode_seg_begin[inj + 1]; ++k) {

@@ -32,6 +32,7 @@ struct FractureRow {
   double injection_pressure;  // fracture_pressure at the injection node [Pa]
   double broken_length;       // [m]
   double wing_a, wing_b;      // [m]
+  double max_aperture;        // largest aperture over the hydraulic fracture's segments [m]; nan without one
 };
 
 /// One row per output. Throws one line when `r` has no damage field (no mechanics) or no injection.

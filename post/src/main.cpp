@@ -25,7 +25,8 @@ const char* kUsage =
     "  probe --at X,Y --field F [-o FILE]                                          -> time,value\n"
     "  loads [-o FILE]                  -> time,boundary,fx,fy (reaction per mechanical [[boundary]])\n"
     "  fractures [-o FILE]              -> time,hf_half_length,injection_aperture,injection_pressure,\n"
-    "                                      broken_length,wing_a,wing_b (hydraulic fracture per output)\n"
+    "                                      broken_length,wing_a,wing_b,max_aperture (hydraulic fracture\n"
+    "                                      per output)\n"
     "  vtk   -o DIR                                      -> DIR/results.pvd + one .vtu per output\n"
     "  info                                              -> what the file holds\n"
     "Fields for line/probe: pore_pressure, fracture_pressure, aperture, displacement_x,\n"
@@ -148,11 +149,11 @@ int cmd_loads(const Args& a) {
 int cmd_fractures(const Args& a) {
   const Results r = open_results(a.file);
   std::ostringstream o;
-  o << "time,hf_half_length,injection_aperture,injection_pressure,broken_length,wing_a,wing_b\n";
+  o << "time,hf_half_length,injection_aperture,injection_pressure,broken_length,wing_a,wing_b,max_aperture\n";
   for (const FractureRow& f : fracture_rows(r))
     o << num(f.time) << "," << num(f.hf_half_length) << "," << num(f.injection_aperture) << ","
       << num(f.injection_pressure) << "," << num(f.broken_length) << "," << num(f.wing_a) << "," << num(f.wing_b)
-      << "\n";
+      << "," << num(f.max_aperture) << "\n";
   emit(a, o.str());
   return 0;
 }

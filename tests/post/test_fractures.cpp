@@ -211,6 +211,7 @@ TEST(PostFractures, LineOutputs) {
   EXPECT_EQ(rows[0].broken_length, 0.0);
   EXPECT_NEAR(rows[0].injection_aperture, 0.5 * (l.aperture(0, 2) + l.aperture(0, 3)), 1e-18);
   EXPECT_EQ(rows[0].injection_pressure, l.pressure(0));
+  EXPECT_TRUE(std::isnan(rows[0].max_aperture));  // no hydraulic fracture
 
   // 1: edges 1-4 broken: x = 0.25 .. 1.25 around 0.75.
   EXPECT_NEAR(rows[1].wing_a, 0.5, 1e-12);
@@ -235,6 +236,9 @@ TEST(PostFractures, LineOutputs) {
   EXPECT_NEAR(rows[3].hf_half_length, 0.625, 1e-12);
   EXPECT_NEAR(rows[3].broken_length, 3 * kH, 1e-12);
   EXPECT_NEAR(rows[3].injection_aperture, l.aperture(3, 3), 1e-18);
+  double widest = 0;
+  for (int k = 3; k < 8; ++k) widest = std::fmax(widest, l.aperture(3, k));
+  EXPECT_EQ(rows[3].max_aperture, widest);  // over edges 3-7 only: the hydraulic fracture
   EXPECT_EQ(rows[3].injection_pressure, l.pressure(3));
 }
 
@@ -375,10 +379,12 @@ TEST(PostFracturesCli, WritesTheHeaderAndOneRowPerOutput) {
   ASSERT_EQ(r.rc, 0) << r.err;
   const std::vector<std::string> lines = lines_of(r.out);
   ASSERT_EQ(lines.size(), 5u) << r.out;
-  EXPECT_EQ(lines[0], "time,hf_half_length,injection_aperture,injection_pressure,broken_length,wing_a,wing_b");
+  EXPECT_EQ(lines[0],
+            "time,hf_half_length,injection_aperture,injection_pressure,broken_length,wing_a,wing_b,max_aperture");
   char want[256];
-  std::snprintf(want, sizeof want, "2,0.375,%.10g,%.10g,%.10g,0.5,0.25", 0.5 * (l.aperture(2, 2) + l.aperture(2, 3)),
-                l.pressure(2), 4 * kH + std::sqrt(2.0) * kH);
+  std::snprintf(want, sizeof want, "2,0.375,%.10g,%.10g,%.10g,0.5,0.25,%.10g",
+                0.5 * (l.aperture(2, 2) + l.aperture(2, 3)), l.pressure(2), 4 * kH + std::sqrt(2.0) * kH,
+                l.aperture(2, 4));
   EXPECT_EQ(lines[3], want);
   EXPECT_EQ(lines[4].rfind("3,0.625,", 0), 0u) << lines[4];
 

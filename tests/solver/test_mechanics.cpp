@@ -132,6 +132,56 @@ TEST(JointsUnit, ShearStrengthIsMohrCoulombAndBrokenFacesSlideAtTheFrictionLimit
 }
 
 namespace {
+template <class T>
+Span<T> span_of(std::vector<T>& v) {
+  return {v.data(), static_cast<idx>(v.size())};
+}
+template <class T>
+Span<const T> cspan_of(const std::vector<T>& v) {
+  return {v.data(), static_cast<idx>(v.size())};
+}
+}  // namespace
+
+TEST(JointsUnit, FluidPushesTheWallsApartAndDragsBothAlongTheFlow) {
+  // One open broken joint of length 1 along x, side 1 below side 0; fracture pressures p0 > p1 at its
+  // ends, aperture a. Eq 23: each end's pressure over half the length, opposite on the two faces.
+  // Eq 24: a (p0 - p1) / 2 per wall along +x (the flow's way), a quarter on each corner.
+  std::vector<real> x{0, 1, 1, 0}, y{0, 0, -1e-4, -1e-4}, v(4, 0.0);
+  std::vector<idx> corner{0, 1, 2, 3}, end_node{0, 1}, segment{0};
+  std::vector<real> length0{1}, damage{1}, slip{0, 0}, break_time{0}, work{0}, force(8, 0.0);
+  std::vector<std::int8_t> material{0}, mode{joints::kPreexisting};
+  const std::vector<joints::JointMaterial> table{{1e6, 2e6, 0.5, 10, 50}};
+  const double p0 = 3e6, p1 = 1e6, a = 2e-4;
+  std::vector<real> pressure{p0, p1}, aperture{a};
+  const joints::JointView jv{1,
+                             cspan_of(corner),
+                             cspan_of(length0),
+                             cspan_of(material),
+                             span_of(damage),
+                             span_of(slip),
+                             span_of(break_time),
+                             span_of(work),
+                             span_of(mode)};
+  joints::Loading ld;
+  ld.young = 1e10;
+  joints::forces(Cpu{}, jv, cspan_of(x), cspan_of(y), cspan_of(v), cspan_of(v), cspan_of(table), ld, 0.0, 1e-6,
+                 span_of(force),
+                 joints::FluidLoad{cspan_of(end_node), cspan_of(pressure), cspan_of(segment), cspan_of(aperture)});
+  const double drag = a * (p0 - p1) / 4;
+  for (int c = 0; c < 4; ++c) EXPECT_NEAR(force[2 * c], drag, 1e-9 * drag) << "corner slot " << c;
+  // normal: side 0 (slots 0, 1 = ends 0, 1) pushed up, side 1 (slot 2 = end 1, slot 3 = end 0) down
+  EXPECT_NEAR(force[1], p0 / 2, 1e-9 * p0);
+  EXPECT_NEAR(force[3], p1 / 2, 1e-9 * p0);
+  EXPECT_NEAR(force[5], -p1 / 2, 1e-9 * p0);
+  EXPECT_NEAR(force[7], -p0 / 2, 1e-9 * p0);
+  // without the segment list the drag is off and the pressure stays
+  joints::forces(Cpu{}, jv, cspan_of(x), cspan_of(y), cspan_of(v), cspan_of(v), cspan_of(table), ld, 0.0, 1e-6,
+                 span_of(force), joints::FluidLoad{cspan_of(end_node), cspan_of(pressure)});
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(force[2 * c], 0.0);
+  EXPECT_NEAR(force[1], p0 / 2, 1e-9 * p0);
+}
+
+namespace {
 /// A structured model and its mechanics state, stepped through the drivers.
 struct Block {
   Model m;
