@@ -287,6 +287,13 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     p.fracture_energy_I = t.positive("fracture_energy_I", p.fracture_energy_I);
     p.fracture_energy_II = t.positive("fracture_energy_II", p.fracture_energy_II);
     p.initial_pore_pressure = t.number("initial_pore_pressure", 0);
+    p.permeability_beta = t.non_negative("permeability_beta", 0);
+    p.permeability_modulus = t.positive("permeability_modulus", 0);
+    if (p.permeability_beta > 0) {
+      if (!(p.physics.pore_flow && p.physics.mechanics))
+        t.fail("permeability_beta", "stress-dependent permeability (eq 27) needs physics.pore_flow and physics.mechanics");
+      if (!(p.permeability_modulus > 0)) t.fail("permeability_modulus", "required with permeability_beta (H of eq 27)");
+    }
     t.finish();
   }
   {

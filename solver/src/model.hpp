@@ -29,6 +29,7 @@ struct Params {
   double tensile_strength = 1e6, cohesion = 2e6, friction_angle = 30, fracture_energy_I = 10,
          fracture_energy_II = 50;
   double initial_pore_pressure = 0;
+  double permeability_beta = 0, permeability_modulus = 0;  // eq 27 (off at beta = 0): beta, H [Pa]
   double t_end = 1, output_interval = 0.1;
   bool steady = false;
   double steady_tolerance = 1e-6;  // largest |dp/dt| / pressure scale [1/s]

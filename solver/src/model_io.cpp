@@ -47,6 +47,8 @@ void for_each_param(P& p, F f) {
   f("fracture_energy_I", p.fracture_energy_I);
   f("fracture_energy_II", p.fracture_energy_II);
   f("initial_pore_pressure", p.initial_pore_pressure);
+  f("permeability_beta", p.permeability_beta);
+  f("permeability_modulus", p.permeability_modulus);
   f("end", p.t_end);
   f("output_interval", p.output_interval);
   f("steady_tolerance", p.steady_tolerance);
@@ -260,6 +262,9 @@ void check_params(const Params& p, const std::string& f) {
   need(p.damping >= 0 || p.damping == -1, "damping", p.damping, ">= 0 (-1: default)");
   need(p.mass_damping >= 0, "mass_damping", p.mass_damping, ">= 0");
   need(p.joint_penalty > 0, "joint_penalty", p.joint_penalty, "> 0");
+  need(p.permeability_beta >= 0, "permeability_beta", p.permeability_beta, ">= 0");
+  need(p.permeability_beta == 0 || p.permeability_modulus > 0, "permeability_modulus", p.permeability_modulus,
+       "> 0 with permeability_beta");
   need(p.tensile_strength >= 0, "tensile_strength", p.tensile_strength, ">= 0");
   need(p.fracture_energy_I > 0, "fracture_energy_I", p.fracture_energy_I, "> 0");
   need(p.fracture_energy_II > 0, "fracture_energy_II", p.fracture_energy_II, "> 0");

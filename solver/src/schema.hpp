@@ -3,7 +3,7 @@
 #pragma once
 
 namespace hfdem::schema {
-constexpr long long kModelVersion = 4;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit
+constexpr long long kModelVersion = 4;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit, eq 27
 constexpr long long kResultsVersion = 3;  // 2: fracture_pressure, next_output; 3: mechanics fields
 constexpr const char* kModelKind = "hfdem-model";
 constexpr const char* kResultsKind = "hfdem-results";

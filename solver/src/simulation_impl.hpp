@@ -99,6 +99,19 @@ void sync_coupling(B b, State<B>& s) {
   fracture_flow::fluid_from_pressure(b, fr.nodes(), fr.bulk_modulus, fr.fluid.span());
 }
 
+/// Eq 27 (rock.permeability_beta > 0): keeps k0/mu and sets every triangle's mobility from its current
+/// stress and pore pressure (at the start, before the stable steps, and after a restart).
+template <class B>
+void sync_permeability(B b, State<B>& s, const MechanicsSetup& ms, const Params& p) {
+  if (!s.pore || !s.mech || !(p.permeability_beta > 0)) return;
+  auto& pr = *s.pore;
+  if (pr.mobility0.size() != pr.mobility.size()) pr.mobility0 = Array<real, B>("pore_flow", pr.mobility.download());
+  const mechanics::PoreLoad pl{pr.pressure.cspan(), pr.tri_pore.cspan(), p.biot_coefficient};
+  coupling::stress_mobility(b, s.mech->triangles(), ms.material, pl,
+                            {pr.mobility0.cspan(), p.permeability_beta, p.permeability_modulus, p.poisson_ratio},
+                            pr.mobility.span());
+}
+
 /// Growth starts from a notch: the fracture-path joints at each injection node are broken at t = 0.
 inline void notch_injections(const Model& m, MechanicsSetup& ms) {
   for (idx c : m.inj_node)
@@ -133,6 +146,7 @@ State<B> make_state(const Model& m, Setups* su) {
   }
   if (ph.mechanics && ph.fracture_flow) link_fractures(m, su->mech, su->fracture, s);
   sync_coupling(B{}, s);
+  sync_permeability(B{}, s, su->mech, m.params);
   return s;
 }
 
@@ -336,6 +350,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       const auto& mode = field(schema::kBreakMode, nj);
       me.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
       sync_coupling(b, st);
+      sync_permeability(b, st, su.mech, p);
       // The fluid held by cavitated (partly filled) fracture nodes is not in their pressure.
       if (st.fracture && o.restart_fields.count(schema::kFractureFluid))
         st.fracture->fluid.upload(field(schema::kFractureFluid, m.n_fnodes()));
@@ -470,6 +485,11 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         if (st.pore)  // eq 11: the step's volume change of each triangle leaves its corners' pore nodes
           coupling::volume_change(b, me.x.cspan(), me.y.cspan(), me.area_prev.span(), p.biot_coefficient, h,
                                   st.pore->q_corner.span());
+        if (st.pore && p.permeability_beta > 0)  // eq 27, for the next step's pore fluxes
+          coupling::stress_mobility(b, me.triangles(), su.mech.material, pore_load(st, p),
+                                    {st.pore->mobility0.cspan(), p.permeability_beta, p.permeability_modulus,
+                                     p.poisson_ratio},
+                                    st.pore->mobility.span());
         fence(b);
         t_mech += detail::seconds_since(t0);
         t0 = Clock::now();
@@ -547,6 +567,21 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
             const idx v = m.fnode_vertex[bad];
             fail_at<B>("fracture_flow", "fracture node", bad, m.vx[v], m.vy[v], st.fracture->pressure.download()[bad],
                        t, rep.steps, out, rep);
+          }
+        }
+        if (st.pore && st.mech && p.permeability_beta > 0) {
+          // Eq 27 changes k: the pore step must stay above the run's step.
+          const Span<const real> seg_ex = st.fracture ? st.fracture->exchange.cspan() : no_real;
+          const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(),
+                                                seg_ex, st.pore->dt_node.span());
+          rep.critical_dt["pore_flow"] = std::fmin(rep.critical_dt["pore_flow"], c);
+          if (p.dt_safety * c < dt * (1 - 1e-9)) {
+            char msg[320];
+            std::snprintf(msg, sizeof msg,
+                          "pore_flow: permeability from stress (eq 27) raised k until the pore step %.3g s fell below "
+                          "the run's step %.3g s at t = %.6g s (step %lld); lower rock.permeability_beta",
+                          c, dt, t, rep.steps);
+            fail_with(msg, t, rep.steps, out, rep);
           }
         }
         if (st.mech) {

@@ -41,7 +41,7 @@ void add_exchange_slots(const Model& m, PoreSetup& ps);
 
 template <class B>
 struct PoreFlowState {
-  Array<real, B> tri_x, tri_y, mobility;
+  Array<real, B> tri_x, tri_y, mobility, mobility0;  // mobility0: k0/mu, kept when eq 27 updates mobility
   Array<idx, B> tri_pore;
   Array<real, B> pressure, volume, biot_modulus, inflow, fixed_value, q_corner, check, dt_node;
   Array<std::int8_t, B> fixed;

@@ -348,3 +348,16 @@ TEST(SceneMechanics, ImplicitFractureFlowIsForCoupledFractureFlowOnly) {
   EXPECT_TRUE(s.params.fracture_implicit);
   EXPECT_FALSE(parse_scene(mech(), kFile).params.fracture_implicit);
 }
+
+TEST(SceneMechanics, StressDependentPermeabilityNeedsPoreFlowMechanicsAndItsModulus) {
+  EXPECT_THAT(error_of(box("[rock]\npermeability_beta = 1.0\npermeability_modulus = 1e7\n")),
+              HasSubstr("rock.permeability_beta: stress-dependent permeability (eq 27) needs physics.pore_flow and "
+                        "physics.mechanics"));
+  EXPECT_THAT(error_of(mech("pore_flow = true\n[rock]\npermeability_beta = 1.0\n")),
+              HasSubstr("rock.permeability_modulus: required with permeability_beta (H of eq 27)"));
+  const Scene s = parse_scene(mech("pore_flow = true\n[rock]\npermeability_beta = 2.0\npermeability_modulus = 1e8\n"),
+                              kFile);
+  EXPECT_EQ(s.params.permeability_beta, 2.0);
+  EXPECT_EQ(s.params.permeability_modulus, 1e8);
+  EXPECT_EQ(parse_scene(mech(), kFile).params.permeability_beta, 0.0);
+}

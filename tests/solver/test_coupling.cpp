@@ -185,6 +185,51 @@ TEST(Coupling, InjectionDrivesAFractureAlongItsPathOnly) {
   }
 }
 
+namespace {
+/// Eq 30, the Terzaghi pressure at `depth` below the drained top of the 10 m column, consolidation
+/// coefficient c.
+double terzaghi_pressure(double depth, double t, double c, double p0) {
+  double s = 0;
+  for (int m = 0; m < 400; ++m) {
+    const double a = M_PI / 2 * (2 * m + 1);
+    s += std::sin(a * depth / 10) / a * std::exp(-a * a * c * t / 100);
+  }
+  return 2 * p0 * s;
+}
+}  // namespace
+
+TEST(Coupling, StressDependentPermeabilitySlowsConsolidationAsEq27Says) {
+  // The Terzaghi column under a 10 MPa in-situ stress, with beta and H of eq 27 chosen so that
+  // k = k0 exp(-beta sigma'_m / H) = k0 / 2: the pressure must follow eq 30 at half the consolidation
+  // coefficient, and clearly not at the full one. The 1e5 Pa load changes k by under 1 %.
+  const double nu = 0.3235294118, s0 = 1e7;
+  const double mean_eff = s0 * (2 + 2 * nu) / 3;  // (sxx + syy + szz)/3 with szz = nu (sxx + syy), p = 0
+  char rock[200];
+  std::snprintf(rock, sizeof rock, "permeability_beta = 1.0\npermeability_modulus = %.12g\n", mean_eff / std::log(2.0));
+  std::string s = column("8e-12", 2.0);
+  s.replace(s.find("[rock]\n"), 7, std::string("[rock]\n") + rock);
+  s += "[in_situ_stress]\nx = 1.0e7\ny = 1.0e7\n";
+  const Model m = test::grid_model(s, 2, 20);
+  ASSERT_EQ(m.params.permeability_beta, 1.0);
+  const std::string dir = test::temp_dir();
+  const RunOptions o = test::written_model(m, dir);
+  run_cpu(m, o);
+  const double a1 = kK + 4 * kG / 3, S = 1 / kM + 1 / a1, P0 = kPz / (a1 * S), c = 8e-12 / (1e-3 * S);
+  const long long last = test::output_count(o.results_path) - 1;
+  ASSERT_NEAR(test::output_time(o.results_path, last), 2.0, 1e-9);
+  const auto p = test::output_field(o.results_path, last, schema::kPorePressure);
+  double err_half = 0, err_full = 0;
+  for (idx k = 0; k < m.n_pore(); ++k) {
+    const double depth = 10 - m.vy[m.pore_vertex[k]];
+    err_half = std::fmax(err_half, std::fabs(p[k] - terzaghi_pressure(depth, 2.0, c / 2, P0)) / P0);
+    err_full = std::fmax(err_full, std::fabs(p[k] - terzaghi_pressure(depth, 2.0, c, P0)) / P0);
+  }
+  std::printf("eq 27: at t = 2 s, max |p - eq 30| = %.2f%% of P0 with c/2, %.2f%% with c\n", 100 * err_half,
+              100 * err_full);
+  EXPECT_LT(err_half, 0.03);
+  EXPECT_GT(err_full, 0.10);
+}
+
 TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluidWithEitherScheme) {
   // Impermeable rock, no boundary outflow: the fluid the fracture nodes hold grows by exactly Q t,
   // through breakage, newly opened (cavitated) nodes, and explicit subcycling or implicit steps.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "backend/array.hpp"
+#include "modules/mechanics.hpp"
 
 namespace hfdem::coupling {
 
@@ -30,6 +31,40 @@ void volume_change(B, Span<const real> x, Span<const real> y, Span<real> area_pr
     const real q = alpha * (a - area_prev[e]) / (3 * dt);
     area_prev[e] = a;
     for (int m = 0; m < 3; ++m) q_corner[3 * e + m] -= q;
+  });
+}
+
+/// Stress-dependent matrix permeability (eq 27): the mobility of every triangle from its stress and mean
+/// pore pressure, k/mu = (k0/mu) exp(-beta sigma'_m / H), with sigma'_m = -(sxx + syy + szz)/3 - p the
+/// mean effective stress, compression positive, and the plane-strain szz = nu (sxx + syy)' - alpha p.
+struct StressPermeability {
+  Span<const real> mobility0;  // k0 / mu per triangle
+  real beta = 0, modulus = 1, nu = 0;
+};
+
+HFDEM_HD inline real stress_factor(real sxx, real syy, real p, real alpha, real nu, real beta, real modulus) {
+  const real szz = nu * (sxx + syy + 2 * alpha * p) - alpha * p;  // total; effective szz' = nu (sxx' + syy')
+  const real mean_eff = -(sxx + syy + szz) / 3 - p;                 // eq 27: sigma_ii / 3 - p
+  return exp(-beta * mean_eff / modulus);
+}
+
+template <class B>
+void stress_mobility(B, mechanics::TriangleView t, mechanics::Material mat, mechanics::PoreLoad pl,
+                     StressPermeability sp, Span<real> mobility) {
+  forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
+    real x[3], y[3], vx[3], vy[3], s[3], dmi[4];
+    for (int m = 0; m < 3; ++m) {
+      x[m] = t.x[3 * e + m];
+      y[m] = t.y[3 * e + m];
+      vx[m] = t.vx[3 * e + m];
+      vy[m] = t.vy[3 * e + m];
+    }
+    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+    mechanics::stress(x, y, vx, vy, dmi, mat, s);
+    mechanics::add_pore_pressure(pl, e, s);  // total stress
+    const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
+                    pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
+    mobility[e] = sp.mobility0[e] * stress_factor(s[0], s[1], p, pl.alpha, sp.nu, sp.beta, sp.modulus);
   });
 }
 
