@@ -307,8 +307,8 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     if (scheme != "explicit" && scheme != "implicit")
       t.fail("fracture_flow", "expected \"explicit\" or \"implicit\" (got \"" + scheme + "\")");
     p.fracture_implicit = scheme == "implicit";
-    if (p.fracture_implicit && !(p.physics.fracture_flow && p.physics.mechanics && !p.physics.pore_flow))
-      t.fail("fracture_flow", "\"implicit\" is for fracture_flow coupled to mechanics, without pore_flow");
+    if (p.fracture_implicit && !(p.physics.fracture_flow && p.physics.mechanics))
+      t.fail("fracture_flow", "\"implicit\" is for fracture_flow coupled to mechanics");
     t.finish();
   }
   {

@@ -12,6 +12,7 @@ namespace hfdem {
 
 ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus)
     : node_(m.fseg_node.begin(), m.fseg_node.end()),
+      face_pore_(m.fseg_face_pore.begin(), m.fseg_face_pore.end()),
       length_(fs.length),
       head_drop_(fs.head_drop),
       inflow_(fs.inflow),
@@ -21,7 +22,9 @@ ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& 
       bulk_modulus_(bulk_modulus) {}
 
 int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::vector<real>& V,
-                               std::vector<real>& fluid, std::vector<real>& p) {
+                               std::vector<real>& fluid, std::vector<real>& p, const std::vector<real>& X,
+                               const std::vector<real>& pp, std::vector<real>* ex) {
+  const bool with_ex = !X.empty();
   const idx nc = static_cast<idx>(V.size()), ns = static_cast<idx>(length_.size());
   const real K = bulk_modulus_;
   std::vector<real> fluid_new(fluid);
@@ -43,6 +46,19 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
       if (uid[c] >= 0) {
         tr.emplace_back(uid[c], uid[c], V[c] / K);
         rhs[uid[c]] = fluid[c] - V[c] + h * inflow_[c];
+      }
+    // Exchange (eq 14-17): h L / 2 (p_c - p_face) from each segment end into each face's pore node.
+    if (with_ex)
+      for (idx g = 0; g < ns; ++g) {
+        if (!(X[g] > 0)) continue;
+        for (int end = 0; end < 2; ++end) {
+          const int u = uid[node_[2 * g + end]];
+          if (u < 0) continue;
+          for (int f = 0; f < 2; ++f) {
+            tr.emplace_back(u, u, h * X[g]);
+            rhs[u] += h * X[g] * pp[face_pore_[4 * g + 2 * f + end]];
+          }
+        }
       }
     for (idx g = 0; g < ns; ++g) {
       if (!(T[g] > 0)) continue;
@@ -82,6 +98,13 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
       fluid_new[a] -= q;
       fluid_new[b] += q;
     }
+    if (with_ex)
+      for (idx g = 0; g < ns; ++g)
+        for (int end = 0; end < 2; ++end) {
+          const idx c = node_[2 * g + end];
+          if (!(X[g] > 0) || !(V[c] > 0)) continue;
+          for (int f = 0; f < 2; ++f) fluid_new[c] -= h * X[g] * (p[c] - pp[face_pore_[4 * g + 2 * f + end]]);
+        }
     bool changed = false;
     for (idx c = 0; c < nc; ++c) {
       if (fixed_[c] || !(V[c] > 0)) continue;
@@ -99,6 +122,17 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
         else if (!(V[c] > 0)) continue;
         else if (uid[c] >= 0) fluid[c] = V[c] * (1 + p[c] / K);
         else fluid[c] = fluid_new[c];
+      }
+      if (ex) {  // the exchange fluxes the pore nodes take, slot 4g + 2f + end (segment_fluxes' layout)
+        ex->assign(4 * static_cast<std::size_t>(ns), 0.0);
+        if (with_ex)
+          for (idx g = 0; g < ns; ++g)
+            for (int end = 0; end < 2; ++end) {
+              const idx c = node_[2 * g + end];
+              if (!(X[g] > 0) || !(V[c] > 0)) continue;
+              for (int f = 0; f < 2; ++f)
+                (*ex)[4 * g + 2 * f + end] = X[g] * (p[c] - pp[face_pore_[4 * g + 2 * f + end]]);
+            }
       }
       return pass;
     }

@@ -18,12 +18,15 @@ class ImplicitFractureFlow {
   /// Advances the fluid held per node over h with the segments' transmissivity T and the nodes' room V
   /// (eq 1-3, integrated). Nodes whose room exceeds their fluid cavitate at p = 0 (an active set, settled
   /// by repeated solves). Updates `fluid` and `pressure` in place; returns the number of solves.
+  /// With pore flow: the segments' exchange h L / 2 per face end and the pore pressures (held over the
+  /// step); `ex` gets the exchange fluxes into the pore nodes, 4 per segment as fracture_flow::segment_fluxes.
   int step(real h, const std::vector<real>& transmissivity, const std::vector<real>& volume,
-           std::vector<real>& fluid, std::vector<real>& pressure);
+           std::vector<real>& fluid, std::vector<real>& pressure, const std::vector<real>& exchange = {},
+           const std::vector<real>& pore_pressure = {}, std::vector<real>* ex = nullptr);
   long long solves() const { return solves_; }
 
  private:
-  std::vector<idx> node_;  // 2 per segment
+  std::vector<idx> node_, face_pore_;  // 2 and 4 per segment
   std::vector<real> length_, head_drop_, inflow_, fixed_value_;
   std::vector<std::int8_t> fixed_;
   std::vector<std::int8_t> cavitated_;

@@ -34,9 +34,6 @@ inline double seconds_since(Clock::time_point t0) {
 /// Combinations not yet in this version refuse to run rather than silently doing nothing.
 inline void require_implemented(const Params& p) {
   const Physics& ph = p.physics;
-  if (ph.mechanics && ph.fracture_flow && ph.pore_flow)
-    throw Error("physics: mechanics with both pore_flow and fracture_flow is not in this version yet; "
-                "pore_flow with mechanics and fracture_flow with mechanics are");
   if (ph.mechanics && p.steady)
     throw Error("time.steady: mechanics runs transient (quasi-static loading is damped dynamics); drop steady");
 }
@@ -78,6 +75,10 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
   fr.link_joint = Array<idx, B>("fracture_flow", joint);
   fr.dormant = Array<std::int8_t, B>("fracture_flow", dormant);
   fr.viscosity = m.params.viscosity;
+  if (s.pore) {  // exchange with the faces' pore nodes: off on intact path segments, meaned over substeps
+    fr.exchange0 = Array<real, B>("fracture_flow", fs.exchange);
+    fr.ex_step = Array<real, B>("fracture_flow", 4 * ns);
+  }
   s.mech->j_end_fnode = Array<idx, B>("mechanics", end_node);
   s.mech->j_segment = Array<idx, B>("mechanics", segment);
 }
@@ -93,7 +94,7 @@ void sync_coupling(B b, State<B>& s) {
   if (!s.fracture) return;
   auto& fr = *s.fracture;
   coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
-                              fr.transmissivity.span());
+                              fr.transmissivity.span(), fr.exchange.span());
   coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
                             fr.conductive.cspan(), fr.volume.span());
   fracture_flow::fluid_from_pressure(b, fr.nodes(), fr.bulk_modulus, fr.fluid.span());
@@ -499,13 +500,19 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         auto& fr = *st.fracture;
         auto& me = *st.mech;
         coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
-                                    fr.transmissivity.span());
+                                    fr.transmissivity.span(), fr.exchange.span());
         coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
                                   fr.conductive.cspan(), fr.volume.span());
         fracture_flow::pressure_from_fluid(b, fr.nodes(), fr.bulk_modulus, fr.fluid.cspan());
         if (implicit) {  // transfer: the fracture network's state, once per step (small next to the solid)
-          std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download();
-          implicit->step(h, fr.transmissivity.download(), fr.volume.download(), fluid, pf);
+          std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download(), ex;
+          if (st.pore) {
+            implicit->step(h, fr.transmissivity.download(), fr.volume.download(), fluid, pf, fr.exchange.download(),
+                           st.pore->pressure.download(), &ex);
+            fr.ex_step.upload(ex);
+          } else {
+            implicit->step(h, fr.transmissivity.download(), fr.volume.download(), fluid, pf);
+          }
           fr.fluid.upload(fluid);
           fr.pressure.upload(pf);
           ++frac_substeps;
@@ -531,8 +538,10 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         }
         const long long n_sub = std::max(1LL, static_cast<long long>(subs));
         const real h_sub = h / n_sub;
+        const Span<const real> pp = st.pore ? Span<const real>(st.pore->pressure.cspan()) : no_real;
         for (long long k = 0; k < n_sub; ++k) {
-          fracture_flow::segment_fluxes(b, fr.segments(), fr.pressure.cspan(), no_real, fr.q.span(), fr.ex.span());
+          fracture_flow::segment_fluxes(b, fr.segments(), fr.pressure.cspan(), pp, fr.q.span(), fr.ex.span());
+          if (st.pore) fracture_flow::add_exchange(b, fr.ex.cspan(), 1.0 / n_sub, k == 0, fr.ex_step.span());
           fracture_flow::update_fluid(b, fr.nodes(), fr.segments(), fr.q.cspan(), fr.ex.cspan(), fr.bulk_modulus,
                                       h_sub, fr.fluid.span());
         }
@@ -542,7 +551,10 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         t0 = Clock::now();
       }
       if (st.pore) {
-        const Span<const real> ex = st.fracture ? st.fracture->ex.cspan() : no_real;
+        // Exchange with the fractures: this step's fluxes, or their mean over the substeps when coupled.
+        const Span<const real> ex = !st.fracture ? no_real
+                                    : frac_mech  ? Span<const real>(st.fracture->ex_step.cspan())
+                                                 : Span<const real>(st.fracture->ex.cspan());
         pore_flow::update_pressure(b, st.pore->nodes(), st.pore->q_corner.cspan(), ex, step_factor, pore_dt);
         fence(b);
         t_pore += detail::seconds_since(t0);

@@ -86,11 +86,13 @@ struct FractureFlowState {
   // Coupled to mechanics (coupling.hpp): the joint corners of each segment, apertures, volume changes.
   Array<idx, B> link_corner, link_joint;
   Array<real, B> aperture0, permeability, aperture, fluid;  // fluid: volume held per node [m^2]
+  Array<real, B> exchange0, ex_step;  // with pore flow: set-up exchange; the step's mean exchange fluxes
   Array<std::int8_t, B> conductive, dormant;
 
   coupling::FractureLink link(Span<const real> damage) const {
     return {link_corner.cspan(), aperture0.cspan(), permeability.cspan(), conductive.cspan(),
-            link_joint.cspan(),  dormant.cspan(),   damage,              viscosity};
+            link_joint.cspan(),  dormant.cspan(),   damage,              viscosity,
+            exchange0.cspan()};
   }
   real viscosity = 1e-3;
 

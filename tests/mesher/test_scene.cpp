@@ -340,6 +340,9 @@ TEST(SceneMechanics, BoundarySelectionErrors) {
 TEST(SceneMechanics, ImplicitFractureFlowIsForCoupledFractureFlowOnly) {
   EXPECT_THAT(error_of(mech("[time]\nfracture_flow = \"implicit\"\n")),
               HasSubstr("time.fracture_flow: \"implicit\" is for fracture_flow coupled to mechanics"));
+  EXPECT_THAT(error_of(box("fracture_flow = true\n[[fracture]]\nfrom = [0.5, 0.5]\nto = [1.5, 0.5]\n"
+                           "[time]\nfracture_flow = \"implicit\"\n")),
+              HasSubstr("time.fracture_flow: \"implicit\" is for fracture_flow coupled to mechanics"));
   EXPECT_THAT(error_of(mech("[time]\nfracture_flow = \"backward\"\n")),
               HasSubstr("time.fracture_flow: expected \"explicit\" or \"implicit\" (got \"backward\")"));
   const Scene s = parse_scene(

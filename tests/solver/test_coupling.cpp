@@ -11,6 +11,7 @@
 #include "results_read.hpp"
 #include "run_options.hpp"
 #include "simulation.hpp"
+#include "state.hpp"
 #include "temp_dir.hpp"
 
 using namespace hfdem;
@@ -268,6 +269,54 @@ TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluidWithEitherScheme) {
                 implicit ? "implicit" : "explicit", cavitated, inlet[implicit]);
   }
   EXPECT_NEAR(inlet[1], inlet[0], 0.02 * inlet[0]);
+}
+
+TEST(Coupling, InjectedFluidIsHeldByFracturesPoresAndTheSolidsVolumeChangeWithAllThreeModules) {
+  // Pore flow, fracture flow and mechanics together on the growth scene, with leak-off into a permeable
+  // matrix and impervious edges: Q t = the fluid held by the fracture nodes + sum V (p - p0) / M over the
+  // pore nodes + alpha (A - A0) summed over the triangles (eq 3, 11, 16-18), with either fracture scheme.
+  for (int implicit = 0; implicit < 2; ++implicit) {
+    std::string s = growth_scene("0.5", "2.2e7") + (implicit ? "fracture_flow = \"implicit\"\n" : "");
+    s.replace(s.find("[physics]\n"), 10, "[physics]\npore_flow = true\n");
+    s.replace(s.find("[rock]\n"), 7, "[rock]\npermeability = 1.0e-14\n");
+    const Model m = test::model_from_scene(s);
+    ASSERT_TRUE(m.params.physics.pore_flow && m.params.physics.fracture_flow && m.params.physics.mechanics);
+    const PoreSetup ps = make_pore_setup(m);
+    const std::string dir = test::temp_dir();
+    const RunOptions o = test::written_model(m, dir);
+    run_cpu(m, o);
+    const long long n = test::output_count(o.results_path);
+    ASSERT_EQ(n, 5);
+    const double alpha = m.params.biot_coefficient;
+    auto held = [&](long long i, double& fracture, double& pore, double& solid) {
+      fracture = pore = solid = 0;
+      for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) fracture += f;
+      const auto p = test::output_field(o.results_path, i, schema::kPorePressure);
+      for (idx k = 0; k < m.n_pore(); ++k) pore += ps.volume[k] * p[k] / ps.biot_modulus[k];
+      const auto ux = test::output_field(o.results_path, i, schema::kDisplacementX);
+      const auto uy = test::output_field(o.results_path, i, schema::kDisplacementY);
+      for (idx e = 0; e < m.n_triangles(); ++e) {
+        double x[3], y[3];
+        for (int c = 0; c < 3; ++c) {
+          x[c] = m.vx[m.tri_vertex[3 * e + c]] + ux[3 * e + c];
+          y[c] = m.vy[m.tri_vertex[3 * e + c]] + uy[3 * e + c];
+        }
+        solid += alpha * 0.5 * ((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+      }
+    };
+    double f0, p0, a0;
+    held(0, f0, p0, a0);
+    for (long long i = 1; i < n; ++i) {
+      double f, p, a;
+      held(i, f, p, a);
+      const double injected = 1e-4 * test::output_time(o.results_path, i);
+      std::printf("all three (%s), t = %.2f s: fractures %.6e, pores %.6e, solid volume %.6e of %.6e m^2\n",
+                  implicit ? "implicit" : "explicit", test::output_time(o.results_path, i), f - f0, p - p0, a - a0,
+                  injected);
+      EXPECT_NEAR((f - f0) + (p - p0) + (a - a0), injected, 1e-6 * injected) << "output " << i;
+      if (i == n - 1) EXPECT_GT(p - p0, 1e-3 * injected);  // some fluid did leak off into the matrix
+    }
+  }
 }
 
 TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {

@@ -79,13 +79,15 @@ struct FractureLink {
   Span<const std::int8_t> dormant;    // 1: on a fracture path, carries nothing until its joint breaks
   Span<const real> damage;            // per joint
   real viscosity = 1e-3;
+  Span<const real> exchange0;         // with pore flow: the segments' exchange h L / 2, else empty
 };
 
 /// Hydraulic aperture of every segment from the normal opening of its joint (mean of the two ends),
 /// a = a_0 + max(0, opening), and its transmissivity a^3/(12 mu) or k_f a / mu (eq 2).
 template <class B>
 void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> y, Span<real> aperture,
-                       Span<real> transmissivity) {
+                       Span<real> transmissivity, Span<real> exchange = {}) {
+  const bool with_ex = fl.exchange0.size > 0;
   forall(B{}, aperture.size, HFDEM_LAMBDA(idx g) {
     const idx a0 = fl.corner[4 * g], a1 = fl.corner[4 * g + 1], b0 = fl.corner[4 * g + 2], b1 = fl.corner[4 * g + 3];
     const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
@@ -96,8 +98,10 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
     if (fl.dormant[g] && fl.damage[fl.joint[g]] < 1) {  // growth: joins the network (eq 19) once broken
       aperture[g] = 0;
       transmissivity[g] = 0;
+      if (with_ex) exchange[g] = 0;  // and exchanges with the faces' pore nodes from then on
       return;
     }
+    if (with_ex) exchange[g] = fl.exchange0[g];
     const real a = fl.aperture0[g] + (open > 0 ? open : 0.0);
     aperture[g] = a;
     if (fl.conductive[g])

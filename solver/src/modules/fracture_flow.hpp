@@ -117,6 +117,12 @@ void update_fluid(B b, NodeView n, SegmentView s, Span<const real> q, Span<const
   });
 }
 
+/// The step's mean exchange fluxes over its substeps: acc = (first ? 0 : acc) + w ex, w = h_sub / h.
+template <class B>
+void add_exchange(B b, Span<const real> ex, real w, bool first, Span<real> acc) {
+  forall(b, acc.size, HFDEM_LAMBDA(idx k) { acc[k] = (first ? 0.0 : acc[k]) + w * ex[k]; });
+}
+
 /// Fluid volume of every node at its current pressure and room, V (1 + p / K) (start and restart).
 template <class B>
 void fluid_from_pressure(B b, NodeView n, real bulk_modulus, Span<real> fluid) {
