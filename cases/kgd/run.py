@@ -140,7 +140,10 @@ def main():
     for size in sizes:
         table, wall, steps, triangles, col = solve_and_check(a, name, out, scene_path, ref, size, log)
         label = "path elements %g m" % size if size else "the scene's mesh"
-        print("%s: %s, %s triangles, %s steps, solve %.1f s (%s)" % (name, label, triangles, steps, wall, a.backend))
+        if a.results:
+            print("%s: %s, %s triangles, results from %s" % (name, label, triangles, a.results))
+        else:
+            print("%s: %s, %s triangles, %s steps, solve %.1f s (%s)" % (name, label, triangles, steps, wall, a.backend))
         for t, l, lr, el, w, wr, ew, p, c in table:
             print("  t = %6.3f s: half-length %.4g m vs %.4g (%+.1f%%), %s %.4g m vs %.4g (%+.1f%%)%s"
                   % (t, l, lr, 100 * el, col, w, wr, 100 * ew, "" if c else "  [start-up]"))
