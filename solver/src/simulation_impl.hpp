@@ -291,6 +291,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   // Stable steps (each module its own criterion), reported at start.
   real dt = 1e300;
   real frac_step = 1e300;  // stable step of fracture flow (subcycled when coupled to mechanics)
+  real pore_step = 1e300;  // stable step of pore flow (subcycled when faster than mechanics)
+  long long pore_sub = 1, pore_substeps = 0;
   long long frac_substeps = 0;
   std::optional<ImplicitFractureFlow> implicit;  // time.fracture_flow = "implicit"
   if (st.pore) {
@@ -298,7 +300,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(), seg_ex,
                                           st.pore->dt_node.span());
     rep.critical_dt["pore_flow"] = c;
-    dt = std::fmin(dt, p.dt_safety * c);
+    pore_step = p.dt_safety * c;
+    if (!st.mech) dt = std::fmin(dt, pore_step);  // with mechanics: subcycled inside the solid's step
   }
   if (st.fracture) {
     const real c = fracture_flow::critical_dt(b, st.fracture->nodes(), st.fracture->segments(),
@@ -313,6 +316,14 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   }
   if (!(dt < 1e299)) dt = p.output_interval;  // nothing limits the step (e.g. impermeable matrix)
   rep.dt = dt;
+  auto pore_substeps_for = [&](real step) {
+    const double n = std::ceil(dt / step - 1e-9);
+    return n > 1 ? static_cast<long long>(std::fmin(n, 1e18)) : 1LL;
+  };
+  if (st.pore && st.mech) pore_sub = pore_substeps_for(pore_step);
+  if (pore_sub > 100000)
+    throw Error("pore_flow: its stable step " + std::to_string(pore_step / p.dt_safety) + " s would need " +
+                std::to_string(pore_sub) + " substeps per mechanics step; the matrix is too permeable for this mesh");
 
   ResultsWriter out(o.results_path, o.model_path, o.restart_path);
   const bool restart = !o.restart_path.empty();
@@ -362,6 +373,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     for (const auto& [mod, c] : rep.critical_dt)
       std::fprintf(stderr, "hfdem-solve: %s: critical step %.4g s (safety %.2f)\n", mod.c_str(), c, p.dt_safety);
   if (st.mech && su.mech.contact) search_contacts(b, *st.mech, su.mech, m);
+  if (st.pore && st.mech && pore_sub > 1 && !o.quiet)
+    std::fprintf(stderr, "hfdem-solve: pore_flow: subcycled %lld times inside each mechanics step\n", pore_sub);
   if (st.mech && st.fracture && !o.quiet)
     std::fprintf(stderr, p.fracture_implicit
                              ? "hfdem-solve: fracture_flow: implicit (backward Euler), one solve per mechanics step\n"
@@ -485,7 +498,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
                         su.mech.material, su.mech.gravity_y, su.mech.mass_damping, h);
         if (st.pore)  // eq 11: the step's volume change of each triangle leaves its corners' pore nodes
           coupling::volume_change(b, me.x.cspan(), me.y.cspan(), me.area_prev.span(), p.biot_coefficient, h,
-                                  st.pore->q_corner.span());
+                                  st.pore->q_corner.span(), me.volume_rate.span());
         if (st.pore && p.permeability_beta > 0)  // eq 27, for the next step's pore fluxes
           coupling::stress_mobility(b, me.triangles(), su.mech.material, pore_load(st, p),
                                     {st.pore->mobility0.cspan(), p.permeability_beta, p.permeability_modulus,
@@ -555,7 +568,18 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         const Span<const real> ex = !st.fracture ? no_real
                                     : frac_mech  ? Span<const real>(st.fracture->ex_step.cspan())
                                                  : Span<const real>(st.fracture->ex.cspan());
-        pore_flow::update_pressure(b, st.pore->nodes(), st.pore->q_corner.cspan(), ex, step_factor, pore_dt);
+        // Subcycled when its step is below the solid's: later substeps recompute the corner inflows and take
+        // the step's volume change and exchange again.
+        for (long long k = 0; k < pore_sub; ++k) {
+          if (k > 0) {
+            pore_flow::compute_inflow(b, st.pore->triangles(), st.pore->nodes().pressure, st.pore->q_corner.span(),
+                                      rho_g);
+            if (st.mech) coupling::add_volume_change(b, st.mech->volume_rate.cspan(), st.pore->q_corner.span());
+          }
+          pore_flow::update_pressure(b, st.pore->nodes(), st.pore->q_corner.cspan(), ex, step_factor / pore_sub,
+                                     pore_dt);
+        }
+        pore_substeps += pore_sub;
         fence(b);
         t_pore += detail::seconds_since(t0);
       }
@@ -587,12 +611,13 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
           const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(),
                                                 seg_ex, st.pore->dt_node.span());
           rep.critical_dt["pore_flow"] = std::fmin(rep.critical_dt["pore_flow"], c);
-          if (p.dt_safety * c < dt * (1 - 1e-9)) {
+          pore_sub = std::max(pore_sub, pore_substeps_for(p.dt_safety * c));
+          if (pore_sub > 100000) {
             char msg[320];
             std::snprintf(msg, sizeof msg,
-                          "pore_flow: permeability from stress (eq 27) raised k until the pore step %.3g s fell below "
-                          "the run's step %.3g s at t = %.6g s (step %lld); lower rock.permeability_beta",
-                          c, dt, t, rep.steps);
+                          "pore_flow: permeability from stress (eq 27) raised k until the pore step %.3g s would need "
+                          "%lld substeps per mechanics step at t = %.6g s (step %lld); lower rock.permeability_beta",
+                          c, pore_sub, t, rep.steps);
             fail_with(msg, t, rep.steps, out, rep);
           }
         }
@@ -670,6 +695,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
     nums["contact_searches"] = double(me.searches);
     if (st.fracture) nums["fracture_flow_steps"] = double(frac_substeps);
     if (implicit) nums["fracture_implicit_solves"] = double(implicit->solves());
+    if (st.pore) nums["pore_flow_steps"] = double(pore_substeps);
     nums["contact_pairs"] = double(me.c_node.size());
     nums["damping"] = su.mech.material.eta;
   }

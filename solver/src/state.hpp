@@ -169,6 +169,7 @@ struct MechanicsState {
   Array<idx, B> c_node, c_e0, c_e1, c_tri_row, c_row_begin, c_slot;
   Array<real, B> c_force, x_search, y_search;
   Array<real, B> area_prev;  // per triangle, at the end of the last step (coupling.hpp)
+  Array<real, B> volume_rate;  // per triangle: the step's volume-change outflow per corner (pore substeps)
   Array<idx, B> j_end_fnode;  // 2 per joint: fracture node at each end when fracture flow is coupled, else -1
   Array<idx, B> j_segment;    // 1 per joint: the fracture segment on it when coupled, else -1
   idx searched_broken = -1;  // broken joints at the last search
@@ -198,7 +199,8 @@ struct MechanicsState {
         j_material("mechanics", s.j_material),
         j_mode("mechanics", s.j_mode),
         materials("mechanics", s.materials),
-        area_prev("mechanics", s.area0) {}
+        area_prev("mechanics", s.area0),
+        volume_rate("mechanics", static_cast<idx>(s.area0.size())) {}
 
   mechanics::TriangleView triangles() {
     return {mass.size(), x.span(), y.span(), vx.span(), vy.span(), dm_inv.cspan(), mass.cspan(), edge_joint.cspan(),

@@ -23,6 +23,11 @@ inline std::vector<double> output_field(const std::string& path, long long i, co
   h5::Handle grp = h5::open_group(s.id(), g, path);
   return h5::read<double>(grp.id(), name, path);
 }
+inline double summary_value(const std::string& path, const char* name) {
+  h5::Handle f = h5::open_read(path);
+  h5::Handle s = h5::open_group(f.id(), schema::kSummary, path);
+  return h5::get_double(s.id(), name, path);
+}
 inline double output_time(const std::string& path, long long i) {
   h5::Handle f = h5::open_read(path);
   h5::Handle s = h5::open_group(f.id(), schema::kSeries, path);

@@ -231,6 +231,41 @@ TEST(Coupling, StressDependentPermeabilitySlowsConsolidationAsEq27Says) {
   EXPECT_GT(err_full, 0.10);
 }
 
+TEST(Coupling, PoreFlowFasterThanTheSolidIsSubcycledAndAgreesWithAnUnsubcycledRun) {
+  // The Terzaghi column 25 times more permeable: the pore step (3.9e-5 s) falls below the solid's
+  // (6.1e-5 s), and the pore flow takes two substeps per mechanics step. Stiffer joints (penalty 4000)
+  // halve the solid's step to 3.0e-5 s, below the pore step: no substeps. The two runs must agree on the
+  // pressure at t = 0.5 s; both are about 6 % of P0 off eq 30 there, the start-up transient of a column
+  // consolidating this fast (ct/H^2 = 0.64).
+  std::vector<double> pressure[2];
+  for (int stiff = 0; stiff < 2; ++stiff) {
+    std::string s = column("2e-10", 0.5);
+    if (stiff) s.replace(s.find("joint_penalty = 1000.0"), 22, "joint_penalty = 4000.0");
+    const Model m = test::grid_model(s, 2, 20);
+    const std::string dir = test::temp_dir();
+    const RunOptions o = test::written_model(m, dir);
+    run_cpu(m, o);
+    const double steps = test::summary_value(o.results_path, "steps");
+    const double pore_steps = test::summary_value(o.results_path, "pore_flow_steps");
+    EXPECT_EQ(pore_steps, (stiff ? 1 : 2) * steps);
+    const long long last = test::output_count(o.results_path) - 1;
+    ASSERT_NEAR(test::output_time(o.results_path, last), 0.5, 1e-9);
+    pressure[stiff] = test::output_field(o.results_path, last, schema::kPorePressure);
+    const double a1 = kK + 4 * kG / 3, S = 1 / kM + 1 / a1, P0 = kPz / (a1 * S), c = 2e-10 / (1e-3 * S);
+    double err = 0;
+    for (idx k = 0; k < m.n_pore(); ++k)
+      err = std::fmax(err, std::fabs(pressure[stiff][k] - terzaghi_pressure(10 - m.vy[m.pore_vertex[k]], 0.5, c, P0)) / P0);
+    std::printf("pore subcycling: penalty %s, %.0f pore steps in %.0f mechanics steps; max |p - eq 30| = %.2f%% of P0\n",
+                stiff ? "4000" : "1000", pore_steps, steps, 100 * err);
+  }
+  ASSERT_EQ(pressure[0].size(), pressure[1].size());
+  const double a1 = kK + 4 * kG / 3, S = 1 / kM + 1 / a1, P0 = kPz / (a1 * S);
+  double diff = 0;
+  for (std::size_t k = 0; k < pressure[0].size(); ++k) diff = std::fmax(diff, std::fabs(pressure[0][k] - pressure[1][k]));
+  std::printf("pore subcycling: runs differ by %.3g%% of P0\n", 100 * diff / P0);
+  EXPECT_LT(diff, 0.005 * P0);
+}
+
 TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluidWithEitherScheme) {
   // Impermeable rock, no boundary outflow: the fluid the fracture nodes hold grows by exactly Q t,
   // through breakage, newly opened (cavitated) nodes, and explicit subcycling or implicit steps.

@@ -22,15 +22,25 @@ void current_areas(B, Span<const real> x, Span<const real> y, Span<real> area_pr
 }
 
 /// Volume change of every triangle over the step just taken, shared by its three corners as an outflow
-/// alpha dA / (3 dt) from their pore nodes (eq 11); `area_prev` is updated to the current area.
+/// alpha dA / (3 dt) from their pore nodes (eq 11); `area_prev` is updated to the current area and
+/// `rate` keeps the outflow per corner for the pore substeps.
 template <class B>
 void volume_change(B, Span<const real> x, Span<const real> y, Span<real> area_prev, real alpha, real dt,
-                   Span<real> q_corner) {
+                   Span<real> q_corner, Span<real> rate) {
   forall(B{}, area_prev.size, HFDEM_LAMBDA(idx e) {
     const real a = area(x, y, e);
     const real q = alpha * (a - area_prev[e]) / (3 * dt);
     area_prev[e] = a;
+    rate[e] = q;
     for (int m = 0; m < 3; ++m) q_corner[3 * e + m] -= q;
+  });
+}
+
+/// The step's volume-change outflow again, for a later pore substep (its corner inflows recomputed).
+template <class B>
+void add_volume_change(B, Span<const real> rate, Span<real> q_corner) {
+  forall(B{}, rate.size, HFDEM_LAMBDA(idx e) {
+    for (int m = 0; m < 3; ++m) q_corner[3 * e + m] -= rate[e];
   });
 }
 
