@@ -62,16 +62,8 @@ template <class B>
 void stress_mobility(B, mechanics::TriangleView t, mechanics::Material mat, mechanics::PoreLoad pl,
                      StressPermeability sp, Span<real> mobility) {
   forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
-    real x[3], y[3], vx[3], vy[3], s[3], dmi[4];
-    for (int m = 0; m < 3; ++m) {
-      x[m] = t.x[3 * e + m];
-      y[m] = t.y[3 * e + m];
-      vx[m] = t.vx[3 * e + m];
-      vy[m] = t.vy[3 * e + m];
-    }
-    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    mechanics::stress(x, y, vx, vy, dmi, mat, s);
-    mechanics::add_pore_pressure(pl, e, s);  // total stress
+    real s[3];
+    mechanics::total_stress(t, mat, pl, e, s);
     const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
                     pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
     mobility[e] = sp.mobility0[e] * stress_factor(s[0], s[1], p, pl.alpha, sp.nu, sp.beta, sp.modulus);

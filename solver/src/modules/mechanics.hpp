@@ -213,20 +213,27 @@ real max_moved(B b, Span<const real> x, Span<const real> y, Span<const real> xb,
   });
 }
 
+
+/// Total stress of triangle e at its current corners: eq 21 (with the in-situ part) less alpha p (eq 25).
+HFDEM_HD inline void total_stress(const TriangleView& t, const Material& mat, const PoreLoad& pl, idx e, real s[3]) {
+  real x[3], y[3], vx[3], vy[3], dmi[4];
+  for (int m = 0; m < 3; ++m) {
+    x[m] = t.x[3 * e + m];
+    y[m] = t.y[3 * e + m];
+    vx[m] = t.vx[3 * e + m];
+    vy[m] = t.vy[3 * e + m];
+  }
+  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+  stress(x, y, vx, vy, dmi, mat, s);
+  add_pore_pressure(pl, e, s);
+}
+
 /// Total stress of every triangle (3 per triangle: xx, yy, xy) for output.
 template <class B>
 void element_stress(B, TriangleView t, Material mat, PoreLoad pl, Span<real> out) {
   forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
-    real x[3], y[3], vx[3], vy[3], s[3], dmi[4];
-    for (int m = 0; m < 3; ++m) {
-      x[m] = t.x[3 * e + m];
-      y[m] = t.y[3 * e + m];
-      vx[m] = t.vx[3 * e + m];
-      vy[m] = t.vy[3 * e + m];
-    }
-    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    stress(x, y, vx, vy, dmi, mat, s);
-    add_pore_pressure(pl, e, s);
+    real s[3];
+    total_stress(t, mat, pl, e, s);
     for (int k = 0; k < 3; ++k) out[3 * e + k] = s[k];
   });
 }
