@@ -213,7 +213,6 @@ real max_moved(B b, Span<const real> x, Span<const real> y, Span<const real> xb,
   });
 }
 
-
 /// Total stress of triangle e at its current corners: eq 21 (with the in-situ part) less alpha p (eq 25).
 HFDEM_HD inline void total_stress(const TriangleView& t, const Material& mat, const PoreLoad& pl, idx e, real s[3]) {
   real x[3], y[3], vx[3], vy[3], dmi[4];
