@@ -29,9 +29,9 @@ const char* kUsage =
     "                                      per output)\n"
     "  vtk   -o DIR                                      -> DIR/results.pvd + one .vtu per output\n"
     "  info                                              -> what the file holds\n"
-    "Fields for line/probe: pore_pressure, fracture_pressure, aperture, displacement_x,\n"
-    "  displacement_y, velocity_x, velocity_y, stress_xx, stress_yy, stress_xy, damage, break_time,\n"
-    "  break_mode, joint_work (those in the file; see info). CSV goes to -o FILE, else stdout.\n";
+    "Fields for line/probe: pore_pressure, fracture_pressure, fracture_fluid, aperture,\n"
+    "  displacement_x, displacement_y, velocity_x, velocity_y, stress_xx, stress_yy, stress_xy, damage,\n"
+    "  break_time, break_mode, joint_work (those in the file; see info). CSV goes to -o FILE, else stdout.\n";
 
 struct Args {
   std::string sub, file;

@@ -16,7 +16,7 @@ const std::vector<FieldInfo>& known_fields() {
   using namespace schema;
   static const std::vector<FieldInfo> k = {
       {kPorePressure, Location::PoreNode, "Pa"},     {kFracturePressure, Location::FractureNode, "Pa"},
-      {kApertureField, Location::FractureSegment, "m"},
+      {kApertureField, Location::FractureSegment, "m"}, {kFractureFluid, Location::FractureNode, "m^2"},
       {kDisplacementX, Location::Corner, "m"},       {kDisplacementY, Location::Corner, "m"},
       {kVelocityX, Location::Corner, "m/s"},         {kVelocityY, Location::Corner, "m/s"},
       {kStressXX, Location::Triangle, "Pa"},         {kStressYY, Location::Triangle, "Pa"},

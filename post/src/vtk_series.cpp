@@ -163,9 +163,10 @@ class GridBuilder {
         for (std::size_t k = 0; k < p.size(); ++k) a->SetValue(k, p[k]);
       g->GetPointData()->AddArray(a);
     }
-    if (r_.has(schema::kFracturePressure)) {
-      const std::vector<double> p = r_.field(i, schema::kFracturePressure);
-      auto a = nan_array(schema::kFracturePressure, n);
+    for (const char* name : {schema::kFracturePressure, schema::kFractureFluid}) {
+      if (!r_.has(name)) continue;
+      const std::vector<double> p = r_.field(i, name);
+      auto a = nan_array(name, n);
       for (std::size_t c = 0; c < p.size(); ++c) a->SetValue(frac0_ + c, p[c]);
       g->GetPointData()->AddArray(a);
     }
