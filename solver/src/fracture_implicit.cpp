@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "error.hpp"
+#include "modules/fracture_flow.hpp"
 
 namespace hfdem {
 
@@ -25,6 +26,10 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
                                std::vector<real>& fluid, std::vector<real>& p, const std::vector<real>& X,
                                const std::vector<real>& pp, std::vector<real>* ex) {
   const bool with_ex = !X.empty();
+  // Cavitated (known, p = 0) nodes do not lose fluid to pore suction (fracture_flow::exchange_partner).
+  auto partner = [&](idx c, idx slot) {
+    return fracture_flow::exchange_partner(p[c], pp[face_pore_[slot]], cavitated_[c] != 0);
+  };
   const idx nc = static_cast<idx>(V.size()), ns = static_cast<idx>(length_.size());
   const real K = bulk_modulus_;
   std::vector<real> fluid_new(fluid);
@@ -103,7 +108,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
         for (int end = 0; end < 2; ++end) {
           const idx c = node_[2 * g + end];
           if (!(X[g] > 0) || !(V[c] > 0)) continue;
-          for (int f = 0; f < 2; ++f) fluid_new[c] -= h * X[g] * (p[c] - pp[face_pore_[4 * g + 2 * f + end]]);
+          for (int f = 0; f < 2; ++f) fluid_new[c] -= h * X[g] * (p[c] - partner(c, 4 * g + 2 * f + end));
         }
     bool changed = false;
     for (idx c = 0; c < nc; ++c) {
@@ -131,7 +136,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
               const idx c = node_[2 * g + end];
               if (!(X[g] > 0) || !(V[c] > 0)) continue;
               for (int f = 0; f < 2; ++f)
-                (*ex)[4 * g + 2 * f + end] = X[g] * (p[c] - pp[face_pore_[4 * g + 2 * f + end]]);
+                (*ex)[4 * g + 2 * f + end] = X[g] * (p[c] - partner(c, 4 * g + 2 * f + end));
             }
       }
       return pass;

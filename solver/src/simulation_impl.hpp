@@ -211,6 +211,15 @@ mechanics::PoreLoad pore_load(State<B>& st, const Params& p) {
   return {st.pore->pressure.cspan(), st.pore->tri_pore.cspan(), p.biot_coefficient};
 }
 
+/// The fracture exchange the pore step must allow for: with mechanics, the set-up exchange of every
+/// segment, intact path segments included (they start exchanging when their joint breaks).
+template <class B>
+Span<const real> pore_exchange(State<B>& st) {
+  if (!st.fracture) return {};
+  if (st.fracture->exchange0.size() > 0) return st.fracture->exchange0.cspan();
+  return st.fracture->exchange.cspan();
+}
+
 /// Broken joints (damage 1) now.
 template <class B>
 idx count_broken(B b, MechanicsState<B>& me) {
@@ -296,7 +305,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   long long frac_substeps = 0;
   std::optional<ImplicitFractureFlow> implicit;  // time.fracture_flow = "implicit"
   if (st.pore) {
-    const Span<const real> seg_ex = st.fracture ? st.fracture->exchange.cspan() : no_real;
+    const Span<const real> seg_ex = pore_exchange(st);
     const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(), seg_ex,
                                           st.pore->dt_node.span());
     rep.critical_dt["pore_flow"] = c;
@@ -324,6 +333,14 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   if (pore_sub > 100000)
     throw Error("pore_flow: its stable step " + std::to_string(pore_step / p.dt_safety) + " s would need " +
                 std::to_string(pore_sub) + " substeps per mechanics step; the matrix is too permeable for this mesh");
+  if (pore_sub > 1 && st.fracture) {
+    // The exchange is taken once per mechanics step: it must be stable at that step on its own.
+    const real c = pore_flow::exchange_critical_dt(b, st.pore->nodes(), pore_exchange(st), st.pore->dt_node.span());
+    if (p.dt_safety * c < dt * (1 - 1e-9))
+      throw Error("pore_flow: the exchange with the fractures needs a step of " + std::to_string(c) +
+                  " s, below the mechanics step " + std::to_string(dt) +
+                  " s, and is not subcycled; lower the fractures' exchange (exchange_coefficient or normal_permeability)");
+  }
 
   ResultsWriter out(o.results_path, o.model_path, o.restart_path);
   const bool restart = !o.restart_path.empty();
@@ -364,8 +381,12 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       sync_coupling(b, st);
       sync_permeability(b, st, su.mech, p);
       // The fluid held by cavitated (partly filled) fracture nodes is not in their pressure.
-      if (st.fracture && o.restart_fields.count(schema::kFractureFluid))
-        st.fracture->fluid.upload(field(schema::kFractureFluid, m.n_fnodes()));
+      if (st.fracture) st.fracture->fluid.upload(field(schema::kFractureFluid, m.n_fnodes()));
+      if (st.pore && p.permeability_beta > 0) {  // eq 27: the restart state's mobilities set the substeps
+        const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(),
+                                              pore_exchange(st), st.pore->dt_node.span());
+        pore_sub = std::max(pore_sub, pore_substeps_for(p.dt_safety * c));
+      }
     }
     rep.steps = o.restart_step;
   }
@@ -553,7 +574,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         const real h_sub = h / n_sub;
         const Span<const real> pp = st.pore ? Span<const real>(st.pore->pressure.cspan()) : no_real;
         for (long long k = 0; k < n_sub; ++k) {
-          fracture_flow::segment_fluxes(b, fr.segments(), fr.pressure.cspan(), pp, fr.q.span(), fr.ex.span());
+          fracture_flow::segment_fluxes(b, fr.segments(), fr.pressure.cspan(), pp, fr.q.span(), fr.ex.span(), true);
           if (st.pore) fracture_flow::add_exchange(b, fr.ex.cspan(), 1.0 / n_sub, k == 0, fr.ex_step.span());
           fracture_flow::update_fluid(b, fr.nodes(), fr.segments(), fr.q.cspan(), fr.ex.cspan(), fr.bulk_modulus,
                                       h_sub, fr.fluid.span());
@@ -597,6 +618,21 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
                        rep.steps, out, rep);
           }
         }
+        if (frac_mech) {  // a cavitated node draining below empty (gravity, or into a pore node under suction)
+          const Span<const real> fl = st.fracture->fluid.cspan();
+          const real lowest = reduce_min(b, fl.size, 0.0, HFDEM_LAMBDA(idx c) { return fl[c]; });
+          if (lowest < 0) {
+            const std::vector<real> f = st.fracture->fluid.download();  // transfer: failure report only
+            const idx c = static_cast<idx>(std::min_element(f.begin(), f.end()) - f.begin());
+            const idx v = m.fnode_vertex[c];
+            char msg[320];
+            std::snprintf(msg, sizeof msg,
+                          "fracture_flow: fracture node %lld at (%.6g, %.6g) holds %.3g m^2 of fluid, below empty, at "
+                          "t = %.6g s (step %lld): a dry node kept draining (gravity, or a pore node under suction)",
+                          static_cast<long long>(c), m.vx[v], m.vy[v], f[c], t, rep.steps);
+            fail_with(msg, t, rep.steps, out, rep);
+          }
+        }
         if (st.fracture) {
           const idx bad = first_bad_value(b, st.fracture->pressure.cspan(), limit);
           if (bad >= 0) {
@@ -607,7 +643,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         }
         if (st.pore && st.mech && p.permeability_beta > 0) {
           // Eq 27 changes k: the pore step must stay above the run's step.
-          const Span<const real> seg_ex = st.fracture ? st.fracture->exchange.cspan() : no_real;
+          const Span<const real> seg_ex = pore_exchange(st);
           const real c = pore_flow::critical_dt(b, st.pore->triangles(), st.pore->nodes(), st.pore->q_corner.span(),
                                                 seg_ex, st.pore->dt_node.span());
           rep.critical_dt["pore_flow"] = std::fmin(rep.critical_dt["pore_flow"], c);

@@ -325,7 +325,10 @@ TEST(Coupling, InjectedFluidIsHeldByFracturesPoresAndTheSolidsVolumeChangeWithAl
     const double alpha = m.params.biot_coefficient;
     auto held = [&](long long i, double& fracture, double& pore, double& solid) {
       fracture = pore = solid = 0;
-      for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) fracture += f;
+      for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) {
+        EXPECT_GE(f, 0.0) << "a fracture node below empty at output " << i;  // dry nodes resist pore suction
+        fracture += f;
+      }
       const auto p = test::output_field(o.results_path, i, schema::kPorePressure);
       for (idx k = 0; k < m.n_pore(); ++k) pore += ps.volume[k] * p[k] / ps.biot_modulus[k];
       const auto ux = test::output_field(o.results_path, i, schema::kDisplacementX);

@@ -222,15 +222,17 @@ TEST(PoreFlowModule, SeepageOnlySceneAllocatesNoOtherModule) {
   EXPECT_EQ(MemoryLedger::peak_host_bytes(), 0u);
 }
 
-TEST(PoreFlowModule, CombinationsNotInThisVersionRefuseToRun) {
+TEST(PoreFlowModule, SteadyMechanicsRefusesToRun) {
   Model m = test::model_from_scene(test::box_scene(0.5, kLeftRight));
   m.params.physics.mechanics = true;
-  m.params.physics.fracture_flow = true;  // with pore_flow: all three together
-  Setups ps;
-  EXPECT_THROW(make_state<Cpu>(m, &ps), Error);
-  m.params.physics.fracture_flow = false;
   m.params.steady = true;  // mechanics runs transient only
-  EXPECT_THROW(make_state<Cpu>(m, &ps), Error);
+  Setups ps;
+  try {
+    make_state<Cpu>(m, &ps);
+    FAIL() << "steady with mechanics should be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("time.steady: mechanics runs transient"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PoreFlowModule, CudaMatchesCpu) {

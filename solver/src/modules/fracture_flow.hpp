@@ -48,18 +48,27 @@ HFDEM_HD inline real updated_pressure(real p, real bulk_modulus, real inflow, re
   return p + bulk_modulus * inflow * dt / volume;  // eq 3, 18
 }
 
+/// Pore pressure a fracture node exchanges against. A dry (cavitated, p = 0) node holds no pressure
+/// to lose fluid to a pore node under suction, so suction counts as zero there: it keeps its fluid >= 0.
+HFDEM_HD inline real exchange_partner(real p_fracture, real p_pore, bool cavitating) {
+  return cavitating && !(p_fracture > 0) && p_pore < 0 ? 0.0 : p_pore;
+}
+
 /// Per segment: the flux along it and the four exchange fluxes into its face pore nodes.
-/// `pore` may be empty (no pore_flow): then no exchange is computed.
+/// `pore` may be empty (no pore_flow): then no exchange is computed. `cavitating`: the coupled fluid
+/// model (fluid held per node), with `exchange_partner` at dry nodes.
 template <class B>
-void segment_fluxes(B b, SegmentView s, Span<const real> pf, Span<const real> pore, Span<real> q, Span<real> ex) {
+void segment_fluxes(B b, SegmentView s, Span<const real> pf, Span<const real> pore, Span<real> q, Span<real> ex,
+                    bool cavitating = false) {
   const bool with_pore = pore.size > 0;
   forall(b, s.count, HFDEM_LAMBDA(idx g) {
     const real p0 = pf[s.node[2 * g]], p1 = pf[s.node[2 * g + 1]];
     q[g] = s.transmissivity[g] > 0 ? segment_flux(s.transmissivity[g], p0, p1, s.head_drop[g], s.length[g]) : 0;
     if (!with_pore) return;
     for (int f = 0; f < 2; ++f) {
-      ex[4 * g + 2 * f] = exchange_flux(s.exchange[g], p0, pore[s.face_pore[4 * g + 2 * f]]);
-      ex[4 * g + 2 * f + 1] = exchange_flux(s.exchange[g], p1, pore[s.face_pore[4 * g + 2 * f + 1]]);
+      ex[4 * g + 2 * f] = exchange_flux(s.exchange[g], p0, exchange_partner(p0, pore[s.face_pore[4 * g + 2 * f]], cavitating));
+      ex[4 * g + 2 * f + 1] =
+          exchange_flux(s.exchange[g], p1, exchange_partner(p1, pore[s.face_pore[4 * g + 2 * f + 1]], cavitating));
     }
   });
 }

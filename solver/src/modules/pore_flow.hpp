@@ -145,6 +145,19 @@ void node_critical_dt(B b, TriangleView t, PoreView n, Span<real> corner_scratch
   });
 }
 
+/// Smallest step the fracture exchange alone allows, V / (M sum 2 h L / 2) over the pore nodes (1e300 without).
+template <class B>
+real exchange_critical_dt(B b, PoreView n, Span<const real> seg_exchange, Span<real> dt_node) {
+  if (seg_exchange.size == 0) return 1e300;
+  forall(b, n.count, HFDEM_LAMBDA(idx k) {
+    real s = 0;
+    for (idx c = n.ex_begin[k]; c < n.ex_begin[k + 1]; ++c) s += 2 * seg_exchange[n.ex_slot[c] / 4];
+    dt_node[k] = (!n.fixed[k] && s > 0) ? 2 * n.volume[k] / (n.biot_modulus[k] * s) : 1e300;
+  });
+  Span<const real> d = dt_node;
+  return reduce_min(b, n.count, 1e300, HFDEM_LAMBDA(idx k) { return d[k]; });
+}
+
 /// Critical step of the module: the smallest per-node step (eq 12).
 template <class B>
 real critical_dt(B b, TriangleView t, PoreView n, Span<real> corner_scratch, Span<const real> seg_exchange,
