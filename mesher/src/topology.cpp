@@ -51,6 +51,9 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
     }
 
   UnionFind uf(3 * ne);
+  // Pore flow with fracturing and mechanics: fracture paths split the pore nodes as fractures do; the
+  // solver joins the two sides again while the path's joints are intact (eq 20, docs/theory.md).
+  const bool split_paths = s.params.physics.pore_flow && s.params.physics.mechanics && s.params.physics.fracturing;
   auto corner_of = [&](std::int32_t e, std::int32_t v) {
     for (int c = 0; c < 3; ++c)
       if (m.tri_vertex[3 * e + c] == v) return 3 * e + c;
@@ -84,6 +87,7 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
     m.joint_kind.push_back(static_cast<std::int8_t>(kind));
     m.joint_fracture.push_back(owner);
     if (kind == JointKind::Fracture) continue;  // pre-existing fracture: the two faces keep their own nodes
+    if (kind == JointKind::Path && split_paths) continue;
     for (std::int32_t v : {key.first, key.second}) uf.unite(corner_of(sides[0].e, v), corner_of(sides[1].e, v));
   }
 

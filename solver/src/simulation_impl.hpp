@@ -125,6 +125,9 @@ inline void notch_injections(const Model& m, MechanicsSetup& ms) {
     }
 }
 
+template <class B>
+void build_pore_groups(const Model& m, State<B>& s);
+
 /// Builds the state: only the modules the scene switches on allocate anything.
 template <class B>
 State<B> make_state(const Model& m, Setups* su) {
@@ -148,6 +151,7 @@ State<B> make_state(const Model& m, Setups* su) {
   if (ph.mechanics && ph.fracture_flow) link_fractures(m, su->mech, su->fracture, s);
   sync_coupling(B{}, s);
   sync_permeability(B{}, s, su->mech, m.params);
+  build_pore_groups(m, s);
   return s;
 }
 
@@ -209,6 +213,57 @@ template <class B>
 mechanics::PoreLoad pore_load(State<B>& st, const Params& p) {
   if (!st.pore || !st.mech) return {};
   return {st.pore->pressure.cspan(), st.pore->tri_pore.cspan(), p.biot_coefficient};
+}
+
+/// Eq 20: groups of pore nodes joined across the intact joints of fracture paths (the mesher splits the
+/// pore nodes along paths when pore flow, mechanics and fracturing are on). Built on the host from the
+/// joints' damage; a group with a fixed member takes its value (pore_flow::equalize_groups).
+template <class B>
+void build_pore_groups(const Model& m, State<B>& s) {
+  if (!s.pore || !s.mech) return;
+  auto& pr = *s.pore;
+  const std::vector<real> damage = s.mech->j_damage.download();  // transfer: once per change of breakage
+  const idx np = m.n_pore();
+  std::vector<idx> parent(np);
+  for (idx k = 0; k < np; ++k) parent[k] = k;
+  auto find = [&](idx k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  bool any = false;
+  idx broken = 0;
+  for (idx j = 0; j < m.n_joints(); ++j) {
+    broken += damage[j] >= 1;
+    if (m.joint_kind[j] != static_cast<std::int8_t>(JointKind::Path) || damage[j] >= 1) continue;
+    const idx e0 = m.joint_tri[2 * j], k0 = m.joint_edge[2 * j], e1 = m.joint_tri[2 * j + 1];
+    for (int end = 0; end < 2; ++end) {
+      const idx v = m.tri_vertex[3 * e0 + (k0 + end) % 3];
+      idx a = m.tri_pore[3 * e0 + (k0 + end) % 3], b = -1;
+      for (int c = 0; c < 3; ++c)
+        if (m.tri_vertex[3 * e1 + c] == v) b = m.tri_pore[3 * e1 + c];
+      if (b < 0 || a == b) continue;
+      a = find(a);
+      b = find(b);
+      if (a != b) {
+        parent[std::max(a, b)] = std::min(a, b);
+        any = true;
+      }
+    }
+  }
+  pr.grouped_broken = broken;
+  std::vector<idx> begin{0}, node;
+  if (any) {
+    std::vector<std::vector<idx>> members(np);
+    for (idx k = 0; k < np; ++k) members[find(k)].push_back(k);
+    for (idx r = 0; r < np; ++r) {
+      if (members[r].size() < 2) continue;
+      node.insert(node.end(), members[r].begin(), members[r].end());
+      begin.push_back(static_cast<idx>(node.size()));
+    }
+  }
+  if (begin.size() < 2) begin.clear();
+  pr.group_begin = Array<idx, B>("pore_flow", begin);
+  pr.group_node = Array<idx, B>("pore_flow", node);
 }
 
 /// The fracture exchange the pore step must allow for: with mechanics, the set-up exchange of every
@@ -380,6 +435,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
       me.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
       sync_coupling(b, st);
       sync_permeability(b, st, su.mech, p);
+      build_pore_groups(m, st);
       // The fluid held by cavitated (partly filled) fracture nodes is not in their pressure.
       if (st.fracture) st.fracture->fluid.upload(field(schema::kFractureFluid, m.n_fnodes()));
       if (st.pore && p.permeability_beta > 0) {  // eq 27: the restart state's mobilities set the substeps
@@ -599,6 +655,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
           }
           pore_flow::update_pressure(b, st.pore->nodes(), st.pore->q_corner.cspan(), ex, step_factor / pore_sub,
                                      pore_dt);
+          pore_flow::equalize_groups(b, st.pore->nodes(), st.pore->group_begin.cspan(), st.pore->group_node.cspan());
         }
         pore_substeps += pore_sub;
         fence(b);
@@ -657,6 +714,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
             fail_with(msg, t, rep.steps, out, rep);
           }
         }
+        if (st.pore && st.mech && st.pore->group_begin.size() > 0 && count_broken(b, *st.mech) != st.pore->grouped_broken)
+          build_pore_groups(m, st);  // eq 20: a path joint broke, its faces' pore nodes part
         if (st.mech) {
           auto& me = *st.mech;
           check_mechanics(b, me, su.mech, t, rep.steps, out, rep);

@@ -46,6 +46,10 @@ struct PoreFlowState {
   Array<real, B> pressure, volume, biot_modulus, inflow, fixed_value, q_corner, check, dt_node;
   Array<std::int8_t, B> fixed;
   Array<idx, B> corner_begin, corner, ex_begin, ex_slot;
+  // Eq 20: pore nodes split along fracture paths act as one while the path's joints are intact;
+  // groups of two or more nodes, CSR (empty when none), rebuilt when joints break.
+  Array<idx, B> group_begin, group_node;
+  idx grouped_broken = -1;  // broken joints when the groups were built
 
   PoreFlowState(const Model& m, const PoreSetup& s)
       : tri_x("pore_flow", s.tri_x),

@@ -342,11 +342,52 @@ TEST(Coupling, InjectedFluidIsHeldByFracturesPoresAndTheSolidsVolumeChangeWithAl
         solid += alpha * 0.5 * ((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
       }
     };
+    // Eq 20: the mesher split the pore nodes along the path; the two faces of an intact path joint act
+    // as one node (equal pressures), those of a broken one have their own.
+    auto side_pores = [&](idx j, int end, idx& a, idx& b) {
+      const idx e0 = m.joint_tri[2 * j], k0 = m.joint_edge[2 * j], e1 = m.joint_tri[2 * j + 1];
+      const idx v = m.tri_vertex[3 * e0 + (k0 + end) % 3];
+      a = m.tri_pore[3 * e0 + (k0 + end) % 3];
+      b = -1;
+      for (int c = 0; c < 3; ++c)
+        if (m.tri_vertex[3 * e1 + c] == v) b = m.tri_pore[3 * e1 + c];
+    };
+    int split = 0;
+    for (idx j = 0; j < m.n_joints(); ++j)
+      if (m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Path))
+        for (int end = 0; end < 2; ++end) {
+          idx a, b;
+          side_pores(j, end, a, b);
+          split += a != b;
+        }
+    EXPECT_GT(split, 0) << "no pore node split along the path";
     double f0, p0, a0;
     held(0, f0, p0, a0);
     for (long long i = 1; i < n; ++i) {
       double f, p, a;
       held(i, f, p, a);
+      const auto pp = test::output_field(o.results_path, i, schema::kPorePressure);
+      const auto dmg = test::output_field(o.results_path, i, schema::kDamage);
+      int intact = 0, broken = 0;
+      double jump = 0;
+      for (idx j = 0; j < m.n_joints(); ++j) {
+        if (m.joint_kind[j] != static_cast<std::int8_t>(JointKind::Path)) continue;
+        for (int end = 0; end < 2; ++end) {
+          idx ka, kb;
+          side_pores(j, end, ka, kb);
+          if (ka == kb) continue;
+          if (dmg[j] < 1) {
+            ++intact;
+            EXPECT_EQ(pp[ka], pp[kb]) << "intact path joint " << j << " at output " << i;
+          } else {
+            ++broken;
+            jump = std::fmax(jump, std::fabs(pp[ka] - pp[kb]));
+          }
+        }
+      }
+      if (i == n - 1)
+        std::printf("eq 20: %d split node pairs on intact path joints, %d on broken ones (largest jump %.3g Pa)\n",
+                    intact, broken, jump);
       const double injected = 1e-4 * test::output_time(o.results_path, i);
       std::printf("all three (%s), t = %.2f s: fractures %.6e, pores %.6e, solid volume %.6e of %.6e m^2\n",
                   implicit ? "implicit" : "explicit", test::output_time(o.results_path, i), f - f0, p - p0, a - a0,

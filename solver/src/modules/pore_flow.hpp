@@ -119,6 +119,26 @@ void update_pressure(B b, PoreView n, Span<const real> q_corner, Span<const real
   });
 }
 
+/// Pore nodes that act as one (eq 20: the two sides of an intact fracture path): each group takes the
+/// volume-weighted mean of its members' updated pressures, which is the update of the merged node.
+template <class B>
+void equalize_groups(B b, PoreView n, Span<const idx> group_begin, Span<const idx> group_node) {
+  if (group_begin.size < 2) return;
+  forall(b, group_begin.size - 1, HFDEM_LAMBDA(idx g) {
+    real w = 0, wp = 0;
+    idx fixed = -1;  // a fixed member gives the group its value
+    for (idx s = group_begin[g]; s < group_begin[g + 1]; ++s) {
+      const idx k = group_node[s];
+      const real c = n.volume[k] / n.biot_modulus[k];
+      w += c;
+      wp += c * n.pressure[k];
+      if (n.fixed[k]) fixed = k;
+    }
+    const real p = fixed >= 0 ? n.fixed_value[fixed] : wp / w;
+    for (idx s = group_begin[g]; s < group_begin[g + 1]; ++s) n.pressure[group_node[s]] = p;
+  });
+}
+
 /// Per-node stable step (eq 12, Gershgorin form) into `dt_node`: 2 V / (M sum_j |K_kj|), the exchange
 /// with fractures adding 2 h L / 2 per exchange slot (`seg_exchange` = h L / 2 per segment, may be empty);
 /// 1e300 for fixed or uncoupled nodes.
