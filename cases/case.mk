@@ -13,11 +13,7 @@ RUN = $(PY) $(ROOT)/cases/run_case.py --case . --backend $(BACKEND) --threads "$
 
 all: check
 
-# SKIP_BUILD=1: the caller (CTest) has built the tools already.
-build:
-ifndef SKIP_BUILD
-	@$(MAKE) -s -C $(ROOT) build >/dev/null
-endif
+include $(ROOT)/cases/build.mk
 
 check: build
 	$(RUN) --sizes $(MESH_SIZES)

@@ -16,11 +16,7 @@ RUN = $(PY) $(HERE)/run.py --bin "$(BIN)" --threads "$(THREADS)"
 
 all: check
 
-# SKIP_BUILD=1: the caller (CTest) has built the tools already.
-build:
-ifndef SKIP_BUILD
-	@$(MAKE) -s -C $(ROOT) build >/dev/null
-endif
+include $(ROOT)/cases/build.mk
 
 check: build
 	$(RUN)

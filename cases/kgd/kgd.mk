@@ -21,11 +21,7 @@ RUN = $(PY) $(ROOT)/cases/kgd/run.py --case $(HERE) --regime $(REGIME) --bin "$(
 
 all: check
 
-# SKIP_BUILD=1: the caller (CTest) has built the tools already.
-build:
-ifndef SKIP_BUILD
-	@$(MAKE) -s -C $(ROOT) build >/dev/null
-endif
+include $(ROOT)/cases/build.mk
 
 check: build
 	$(RUN) --after $(AFTER) --scene $(SCENE) $(if $(RESULTS),--results $(RESULTS))
