@@ -83,6 +83,16 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
   s.mech->j_segment = Array<idx, B>("mechanics", segment);
 }
 
+/// The fracture segments' apertures, transmissivities and exchange from the joints' current opening
+/// (eq 2), and the nodes' room for fluid from them (eq 3).
+template <class B>
+void fracture_room(B b, FractureFlowState<B>& fr, MechanicsState<B>& me) {
+  coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
+                              fr.transmissivity.span(), fr.exchange.span());
+  coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
+                            fr.conductive.cspan(), fr.volume.span());
+}
+
 /// Makes the coupled flow state match the solid's current positions and damage (at the start, and after
 /// a restart has loaded them): fracture apertures, transmissivities, node volumes and the fluid they hold
 /// at their pressures, and the triangle areas the pore balance measures its next volume change from.
@@ -93,10 +103,7 @@ void sync_coupling(B b, State<B>& s) {
   if (s.pore) coupling::current_areas(b, me.x.cspan(), me.y.cspan(), me.area_prev.span());
   if (!s.fracture) return;
   auto& fr = *s.fracture;
-  coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
-                              fr.transmissivity.span(), fr.exchange.span());
-  coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
-                            fr.conductive.cspan(), fr.volume.span());
+  fracture_room(b, fr, me);
   fracture_flow::fluid_from_pressure(b, fr.nodes(), fr.bulk_modulus, fr.fluid.span());
 }
 
@@ -589,10 +596,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
         // Aperture from the joints' opening (eq 2), the nodes' new room and its pressure (eq 3), then the update.
         auto& fr = *st.fracture;
         auto& me = *st.mech;
-        coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
-                                    fr.transmissivity.span(), fr.exchange.span());
-        coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
-                                  fr.conductive.cspan(), fr.volume.span());
+        fracture_room(b, fr, me);
         fracture_flow::pressure_from_fluid(b, fr.nodes(), fr.bulk_modulus, fr.fluid.cspan());
         if (implicit) {  // transfer: the fracture network's state, once per step (small next to the solid)
           std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download(), ex;
