@@ -75,6 +75,7 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML
 find_library(GMSH_LIBRARY gmsh REQUIRED)
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 
+add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(mesher)
 add_subdirectory(post)

@@ -1,15 +1,11 @@
-# Model/results I/O, shared with hfdem-mesh and hfdem-post (the solver owns the schema).
-add_library(hfdem_model STATIC src/h5file.cpp src/model_io.cpp)
-target_include_directories(hfdem_model PUBLIC src ${HDF5_INCLUDE_DIRS})
-target_link_libraries(hfdem_model PUBLIC ${HDF5_C_LIBRARIES})
-
-set(solver_sources src/state.cpp src/mechanics_setup.cpp src/contact_search.cpp src/steady.cpp src/fracture_implicit.cpp src/results_io.cpp src/progress.cpp src/stop.cpp
+set(solver_sources src/state.cpp src/mechanics_setup.cpp src/modules/contact_search.cpp src/steady.cpp src/modules/fracture_implicit.cpp src/results_io.cpp src/progress.cpp src/stop.cpp
     src/backend/backend_common.cpp src/backend/backend_cpu.cpp)
 if(HFDEM_CUDA)
   list(APPEND solver_sources src/backend/backend_cuda.cu src/backend/backend_cuda_rt.cu)
   # nvcc's depfile comes back empty under Ninja here: list the headers so header edits rebuild the kernels.
   file(GLOB solver_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/src/modules/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/backend/*.hpp)
+       ${CMAKE_CURRENT_SOURCE_DIR}/src/kernels/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/modules/*.hpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/src/backend/*.hpp ${PROJECT_SOURCE_DIR}/model/src/*.hpp)
   set_source_files_properties(src/backend/backend_cuda.cu PROPERTIES OBJECT_DEPENDS "${solver_headers}")
 else()
   list(APPEND solver_sources src/backend/backend_nocuda.cpp src/backend/backend_cuda_stub.cpp)

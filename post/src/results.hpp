@@ -20,7 +20,7 @@ enum class Location {
 };
 
 /// Hydraulic aperture per fracture segment [m] (coupled fracture flow + mechanics runs). Named here until
-/// solver/src/schema.hpp carries it; the name is SPEC §2's.
+/// model/src/schema.hpp carries it; the name is SPEC §2's.
 inline constexpr const char* kApertureField = "aperture";
 
 /// A results field hfdem-post knows: its schema name, location and unit.

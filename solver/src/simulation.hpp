@@ -40,7 +40,7 @@ struct RunReport {
   std::string route;  // "explicit" or the steady solver's method
 };
 
-/// Runs the model on one backend (the switch at the top; templates below, in simulation_impl.hpp).
+/// Runs the model on one backend (the switch at the top; templates below, in run.hpp).
 /// Throws hfdem::Error on bad input or a numerical failure, naming the entity and the time.
 RunReport run_cpu(const Model& m, const RunOptions& o);
 RunReport run_cuda(const Model& m, const RunOptions& o);  // throws in a build without CUDA

@@ -6,12 +6,12 @@
 
 #include "backend/array.hpp"
 #include "model.hpp"
-#include "modules/contact.hpp"
-#include "modules/coupling.hpp"
-#include "modules/fracture_flow.hpp"
-#include "modules/joints.hpp"
-#include "modules/mechanics.hpp"
-#include "modules/pore_flow.hpp"
+#include "kernels/contact.hpp"
+#include "kernels/coupling.hpp"
+#include "kernels/fracture_flow.hpp"
+#include "kernels/joints.hpp"
+#include "kernels/mechanics.hpp"
+#include "kernels/pore_flow.hpp"
 
 namespace hfdem {
 

@@ -7,7 +7,7 @@
 
 #include "../solver/grid_model.hpp"
 #include "error.hpp"
-#include "simulation_impl.hpp"
+#include "run.hpp"
 
 using namespace hfdem;
 

@@ -8,7 +8,7 @@
 #include "grid_model.hpp"
 #include "results.hpp"
 #include "run_options.hpp"
-#include "simulation_impl.hpp"
+#include "run.hpp"
 
 using namespace hfdem;
 
@@ -47,7 +47,7 @@ FlowRun solve(const Model& m, const std::string& route = "direct") {
   return r;
 }
 
-/// One explicit step of both flow modules in the solver's order (simulation_impl.hpp).
+/// One explicit step of both flow modules in the solver's order (run.hpp).
 void coupled_step(PoreFlowState<Cpu>& pr, FractureFlowState<Cpu>& fr, real dt) {
   pore_flow::compute_inflow(Cpu{}, pr.triangles(), pr.nodes().pressure, pr.q_corner.span(), 0.0);
   fracture_flow::segment_fluxes(Cpu{}, fr.segments(), fr.pressure.cspan(), pr.pressure.cspan(), fr.q.span(), fr.ex.span());

@@ -12,7 +12,7 @@
 #include "results_read.hpp"
 #include "run_options.hpp"
 #include "simulation.hpp"
-#include "simulation_impl.hpp"
+#include "run.hpp"
 #include "state.hpp"
 
 using namespace hfdem;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "modules/pore_flow.hpp"
+#include "kernels/pore_flow.hpp"
 
 using namespace hfdem;
 using namespace hfdem::pore_flow;

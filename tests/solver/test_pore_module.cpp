@@ -10,7 +10,7 @@
 #include "run_options.hpp"
 #include "results.hpp"
 #include "simulation.hpp"
-#include "simulation_impl.hpp"
+#include "run.hpp"
 
 using namespace hfdem;
 using namespace hfdem::pore_flow;

@@ -1,5 +1,5 @@
 // Instantiates the run on the CPU (OpenMP) backend.
-#include "simulation_impl.hpp"
+#include "run.hpp"
 
 namespace hfdem {
 RunReport run_cpu(const Model& m, const RunOptions& o) { return run(Cpu{}, m, o); }

@@ -1,5 +1,5 @@
 // Instantiates the run on the CUDA backend (same kernel source as the CPU).
-#include "simulation_impl.hpp"
+#include "run.hpp"
 
 namespace hfdem {
 RunReport run_cuda(const Model& m, const RunOptions& o) { return run(Cuda{}, m, o); }

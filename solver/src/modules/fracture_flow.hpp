@@ -1,191 +1,132 @@
-// Fracture flow on conductive fractures (eq 1-3) and fracture-matrix exchange (eq 13-18).
+// Fracture-flow module, explicit: the network of eq 1-3 and 13-18 (kernels/fracture_flow.hpp). Alone it
+// updates pressures at the run's step; coupled to the solid it holds a fluid volume per node and is
+// subcycled at its own step, re-evaluated every step from the apertures (docs/numerics.md).
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
-#include "backend/array.hpp"
-#include "modules/checks.hpp"
+#include "kernels/checks.hpp"
+#include "kernels/fracture_flow.hpp"
+#include "make_state.hpp"
+#include "modules/module.hpp"
+#include "modules/pore_flow.hpp"
+#include "schema.hpp"
 
-namespace hfdem::fracture_flow {
+namespace hfdem {
 
-/// Default exchange coefficient of a conductive fracture in full contact with its faces:
-/// h = kFullContact * (k/mu) / L, a contact resistance 1/kFullContact of the matrix over one segment length.
-constexpr real kFullContact = 1e3;
-
-/// Fracture segments: end nodes, length, transmissivity, exchange, gravity head and face pore nodes.
-struct SegmentView {
-  idx count = 0;
-  Span<const idx> node;            // 2 per segment
-  Span<const real> length;         // L [m]
-  Span<const real> transmissivity; // a^3/(12 mu) or k_f a / mu [m^3/(Pa s)]; 0 = impervious
-  Span<const real> exchange;       // h L / 2 per face end [m^2/(Pa s)]; 0 = none
-  Span<const real> head_drop;      // rho g (y0 - y1) [Pa] (eq 1)
-  Span<const idx> face_pore;       // 4 per segment: face 0 (end 0, end 1), face 1 (end 0, end 1)
-};
-
-/// Fracture nodes: pressure, volume, boundary data and the node -> segment gather list.
-struct NodeView {
-  idx count = 0;
-  Span<real> pressure;
-  Span<const real> volume;  // sum of a L / 2 over conductive segments [m^2]; 0 = inactive
-  Span<const real> inflow;  // boundary inflow and injection [m^2/s]
-  Span<const std::int8_t> fixed;
-  Span<const real> fixed_value;
-  Span<const idx> seg_begin, seg;
-};
-
-/// Flux from end 0 to end 1 [m^2/s]: cubic law with gravity (eq 1-2).
-HFDEM_HD inline real segment_flux(real transmissivity, real p0, real p1, real head_drop, real length) {
-  return transmissivity * (p0 - p1 + head_drop) / length;  // eq 1-2
-}
-
-/// Exchange from a fracture node into the pore node on one face at the same end (eq 14-15, 17).
-HFDEM_HD inline real exchange_flux(real half_conductance, real p_fracture, real p_pore) {
-  return half_conductance * (p_fracture - p_pore);
-}
-
-/// Fracture-node pressure update (eq 3 and 18; the mechanical volume change enters with coupling).
-HFDEM_HD inline real updated_pressure(real p, real bulk_modulus, real inflow, real volume, real dt) {
-  return p + bulk_modulus * inflow * dt / volume;  // eq 3, 18
-}
-
-/// Pore pressure a fracture node exchanges against. A dry (cavitated, p = 0) node holds no pressure
-/// to lose fluid to a pore node under suction, so suction counts as zero there: it keeps its fluid >= 0.
-HFDEM_HD inline real exchange_partner(real p_fracture, real p_pore, bool cavitating) {
-  return cavitating && !(p_fracture > 0) && p_pore < 0 ? 0.0 : p_pore;
-}
-
-/// Per segment: the flux along it and the four exchange fluxes into its face pore nodes.
-/// `pore` may be empty (no pore_flow): then no exchange is computed. `cavitating`: the coupled fluid
-/// model (fluid held per node), with `exchange_partner` at dry nodes.
 template <class B>
-void segment_fluxes(B b, SegmentView s, Span<const real> pf, Span<const real> pore, Span<real> q, Span<real> ex,
-                    bool cavitating = false) {
-  const bool with_pore = pore.size > 0;
-  forall(b, s.count, HFDEM_LAMBDA(idx g) {
-    const real p0 = pf[s.node[2 * g]], p1 = pf[s.node[2 * g + 1]];
-    q[g] = s.transmissivity[g] > 0 ? segment_flux(s.transmissivity[g], p0, p1, s.head_drop[g], s.length[g]) : 0;
-    if (!with_pore) return;
-    for (int f = 0; f < 2; ++f) {
-      ex[4 * g + 2 * f] = exchange_flux(s.exchange[g], p0, exchange_partner(p0, pore[s.face_pore[4 * g + 2 * f]], cavitating));
-      ex[4 * g + 2 * f + 1] =
-          exchange_flux(s.exchange[g], p1, exchange_partner(p1, pore[s.face_pore[4 * g + 2 * f + 1]], cavitating));
-    }
-  });
-}
+class FractureFlowModule : public Module<B> {
+ public:
+  /// `pore_pressure`: the pore nodes its segments exchange with (empty without pore flow). `coupled`:
+  /// mechanics moves the walls (fluid volume form, subcycled). `local`: steady pseudo-time.
+  FractureFlowModule(B b, const Model& m, const Setups& su, FractureFlowState<B>& fr, Span<const real> pore_pressure,
+                     bool coupled, bool local)
+      : b_(b), m_(m), su_(su.fracture), fr_(fr), p_(m.params), pore_(pore_pressure), coupled_(coupled),
+        local_(local) {}
+  const char* name() const override { return "fracture_flow"; }
 
-/// Net inflow of fracture node c [m^2/s]: its boundary inflow, the segment fluxes gathered in CSR order
-/// (junctions take all branches) and, when `ex` is given, less what leaves into both faces (eq 17).
-HFDEM_HD inline real net_inflow(const NodeView& n, const SegmentView& s, Span<const real> q, Span<const real> ex, idx c) {
-  real in = n.inflow[c];
-  for (idx k = n.seg_begin[c]; k < n.seg_begin[c + 1]; ++k) {
-    const idx g = n.seg[k];
-    const int end = s.node[2 * g] == c ? 0 : 1;
-    in += end == 0 ? -q[g] : q[g];
-    if (ex.size > 0) in -= ex[4 * g + end] + ex[4 * g + 2 + end];
+  /// The exchange fluxes into the pore nodes of the step: this step's, or their mean over the substeps.
+  Span<const real> exchange_fluxes() const { return coupled_ ? fr_.ex_step.cspan() : fr_.ex.cspan(); }
+  /// The exchange the pore step must allow for: with mechanics, every segment's set-up exchange, intact
+  /// path segments included (they start exchanging when their joint breaks).
+  Span<const real> exchange_allowance() const {
+    return fr_.exchange0.size() > 0 ? fr_.exchange0.cspan() : fr_.exchange.cspan();
   }
-  return in;
-}
 
-/// Advances free active nodes by dt (eq 3, 18), or by `dt * dt_node[c]` when `dt_node` is given.
-template <class B>
-void update_pressure(B b, NodeView n, SegmentView s, Span<const real> q, Span<const real> ex, real bulk_modulus,
-                     real dt, Span<const real> dt_node = {}) {
-  const bool local = dt_node.size > 0;
-  forall(b, n.count, HFDEM_LAMBDA(idx c) {
-    if (n.fixed[c]) {
-      n.pressure[c] = n.fixed_value[c];
+  void read(const RestartFields& r) override {
+    fr_.pressure.upload(r.get(schema::kFracturePressure, m_.n_fnodes()));
+    fr_.check.upload(r.get(schema::kFracturePressure, m_.n_fnodes()));
+  }
+  StepWish stable_step() override {
+    critical_ = fracture_flow::critical_dt(b_, fr_.nodes(), fr_.segments(), fr_.bulk_modulus, fr_.dt_node.span());
+    return {p_.dt_safety * critical_, coupled_};
+  }
+  real critical_dt() const override { return critical_; }
+  void set_step(real) override {
+    if (local_) refuse_uncoupled(m_, fr_.dt_node.download(), su_.inflow, su_.fixed, "fracture node", m_.fnode_vertex);
+  }
+  void advance(const StepInfo& s) override {
+    if (!coupled_) {
+      const Span<const real> dt_node = local_ ? Span<const real>(fr_.dt_node.cspan()) : Span<const real>{};
+      fracture_flow::segment_fluxes(b_, fr_.segments(), fr_.pressure.cspan(), pore_, fr_.q.span(), fr_.ex.span());
+      fracture_flow::update_pressure(b_, fr_.nodes(), fr_.segments(), fr_.q.cspan(), fr_.ex.cspan(), fr_.bulk_modulus,
+                                     s.factor, dt_node);
       return;
     }
-    if (!(n.volume[c] > 0) || (local && !(dt_node[c] < 1e299))) return;
-    n.pressure[c] = updated_pressure(n.pressure[c], bulk_modulus, net_inflow(n, s, q, ex, c), n.volume[c],
-                                     local ? dt * dt_node[c] : dt);
-  });
-}
-
-/// Pressure of a node holding fluid volume `fluid` in room `volume` (eq 3 integrated, linear compressibility):
-/// K (fluid - volume) / volume while filled; a node with less fluid than room cavitates at zero pressure.
-HFDEM_HD inline real fluid_pressure(real fluid, real volume, real bulk_modulus) {
-  return fluid > volume ? bulk_modulus * (fluid - volume) / volume : 0.0;
-}
-
-/// Coupled update (walls moving): each free active node's fluid volume gains its net inflow over dt and
-/// its pressure follows from the current room (eq 3). Mass is conserved exactly; opening faster than the
-/// fluid arrives leaves a dry lag at zero pressure instead of unbounded suction.
-template <class B>
-void update_fluid(B b, NodeView n, SegmentView s, Span<const real> q, Span<const real> ex, real bulk_modulus,
-                  real dt, Span<real> fluid) {
-  forall(b, n.count, HFDEM_LAMBDA(idx c) {
-    if (n.fixed[c]) {
-      n.pressure[c] = n.fixed_value[c];
-      fluid[c] = n.volume[c] * (1 + n.fixed_value[c] / bulk_modulus);
-      return;
+    // Subcycles at the fracture's own stable step for the new apertures (cubic law: V / T ~ 1/a^2).
+    const real own = p_.dt_safety * fracture_flow::critical_dt(b_, fr_.nodes(), fr_.segments(), fr_.bulk_modulus,
+                                                               fr_.dt_node.span());
+    critical_ = std::fmin(critical_, own / p_.dt_safety);
+    const double subs = std::ceil(s.h / own - 1e-9);
+    if (!(subs <= 1e5)) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "fracture_flow: its stable step %.3g s would need %.3g substeps per mechanics step at t = %.6g s "
+                    "(step %lld); the apertures grew too fast or fluid.bulk_modulus is too stiff for this mesh",
+                    own / p_.dt_safety, subs, s.t, s.step);
+      throw Failure(msg);
     }
-    if (!(n.volume[c] > 0)) return;
-    fluid[c] += net_inflow(n, s, q, ex, c) * dt;
-    n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
-  });
-}
-
-/// The step's mean exchange fluxes over its substeps: acc = (first ? 0 : acc) + w ex, w = h_sub / h.
-template <class B>
-void add_exchange(B b, Span<const real> ex, real w, bool first, Span<real> acc) {
-  forall(b, acc.size, HFDEM_LAMBDA(idx k) { acc[k] = (first ? 0.0 : acc[k]) + w * ex[k]; });
-}
-
-/// Fluid volume of every node at its current pressure and room, V (1 + p / K) (start and restart).
-template <class B>
-void fluid_from_pressure(B b, NodeView n, real bulk_modulus, Span<real> fluid) {
-  forall(b, n.count, HFDEM_LAMBDA(idx c) { fluid[c] = n.volume[c] * (1 + n.pressure[c] / bulk_modulus); });
-}
-
-/// Pressure of every active node from its fluid volume and current room (after the walls moved).
-template <class B>
-void pressure_from_fluid(B b, NodeView n, real bulk_modulus, Span<const real> fluid) {
-  forall(b, n.count, HFDEM_LAMBDA(idx c) {
-    if (!n.fixed[c] && n.volume[c] > 0) n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
-  });
-}
-
-/// Per-node stable step of the fracture nodes, the cubic-law analogue of eq 12 (Gershgorin form,
-/// two-point couplings): V / (K_w sum(T/L + h L)); 1e300 for fixed or inactive nodes.
-template <class B>
-void node_critical_dt(B b, NodeView n, SegmentView s, real bulk_modulus, Span<real> dt_node) {
-  forall(b, n.count, HFDEM_LAMBDA(idx c) {
-    real d = 0;
-    for (idx k = n.seg_begin[c]; k < n.seg_begin[c + 1]; ++k) {
-      const idx g = n.seg[k];
-      d += s.transmissivity[g] / s.length[g] + 2 * s.exchange[g];
+    const long long n_sub = std::max(1LL, static_cast<long long>(subs));
+    const real h_sub = s.h / n_sub;
+    for (long long k = 0; k < n_sub; ++k) {
+      fracture_flow::segment_fluxes(b_, fr_.segments(), fr_.pressure.cspan(), pore_, fr_.q.span(), fr_.ex.span(), true);
+      if (pore_.size > 0) fracture_flow::add_exchange(b_, fr_.ex.cspan(), 1.0 / n_sub, k == 0, fr_.ex_step.span());
+      fracture_flow::update_fluid(b_, fr_.nodes(), fr_.segments(), fr_.q.cspan(), fr_.ex.cspan(), fr_.bulk_modulus,
+                                  h_sub, fr_.fluid.span());
     }
-    dt_node[c] = (!n.fixed[c] && n.volume[c] > 0 && d > 0) ? n.volume[c] / (bulk_modulus * d) : 1e300;
-  });
-}
+    steps_ += n_sub;
+  }
+  void check(double t, long long step, real scale) override {
+    if (coupled_) {  // a cavitated node draining below empty (gravity, or into a pore node under suction)
+      const Span<const real> fl = fr_.fluid.cspan();
+      const real lowest = reduce_min(b_, fl.size, 0.0, HFDEM_LAMBDA(idx c) { return fl[c]; });
+      if (lowest < 0) {
+        const std::vector<real> f = fr_.fluid.download();  // transfer: failure report only
+        const idx c = static_cast<idx>(std::min_element(f.begin(), f.end()) - f.begin());
+        const idx v = m_.fnode_vertex[c];
+        char msg[320];
+        std::snprintf(msg, sizeof msg,
+                      "fracture_flow: fracture node %lld at (%.6g, %.6g) holds %.3g m^2 of fluid, below empty, at "
+                      "t = %.6g s (step %lld): a dry node kept draining (gravity, or a pore node under suction)",
+                      static_cast<long long>(c), m_.vx[v], m_.vy[v], f[c], t, step);
+        throw Failure(msg);
+      }
+    }
+    const idx bad = first_bad_value(b_, fr_.pressure.cspan(), 1e6 * scale);
+    if (bad >= 0) {
+      const idx v = m_.fnode_vertex[bad];
+      throw Failure(blow_up_message("fracture_flow", "fracture node", bad, m_.vx[v], m_.vy[v],
+                                    fr_.pressure.download()[bad], t, step));
+    }
+  }
+  real steady_change(real scale, real local_span) override {
+    const Span<const real> dt_node = local_ ? Span<const real>(fr_.dt_node.cspan()) : Span<const real>{};
+    return fracture_flow::max_relative_change(b_, fr_.nodes(), fr_.check.span(), scale, dt_node, local_span);
+  }
+  real pressure_scale() const override { return su_.pressure_scale; }
+  void write(Fields& f) override { f[schema::kFracturePressure] = fr_.pressure.download(); }
+  void summary(std::map<std::string, double>& nums) const override {
+    if (coupled_) nums["fracture_flow_steps"] = double(steps_);
+  }
+  std::string describe() const override {
+    return coupled_ ? "fracture_flow: subcycled inside each mechanics step at its own step, re-evaluated every step "
+                      "from the apertures"
+                    : std::string();
+  }
 
-/// Critical step of the module: the smallest per-node step.
-template <class B>
-real critical_dt(B b, NodeView n, SegmentView s, real bulk_modulus, Span<real> dt_node) {
-  node_critical_dt(b, n, s, bulk_modulus, dt_node);
-  Span<const real> d = dt_node;
-  return reduce_min(b, n.count, 1e300, HFDEM_LAMBDA(idx c) { return d[c]; });
-}
+ protected:
+  B b_;
+  const Model& m_;
+  const FractureSetup& su_;
+  FractureFlowState<B>& fr_;
+  const Params& p_;
+  Span<const real> pore_;
+  bool coupled_, local_;
+  real critical_ = NAN;
+  long long steps_ = 0;
+};
 
-/// Fluid stored in the fracture nodes, sum V p / K_w.
-template <class B>
-real stored_fluid(B b, NodeView n, real bulk_modulus) {
-  return reduce_sum(b, n.count, HFDEM_LAMBDA(idx c) { return n.volume[c] * n.pressure[c] / bulk_modulus; });
-}
-
-
-/// Largest |p - check| / scale over active nodes, each divided by its own elapsed pseudo-time
-/// `span * dt_node[c]`; copies p into check.
-template <class B>
-real max_relative_change(B b, NodeView n, Span<real> check, real scale, Span<const real> dt_node, real span) {
-  const real r = reduce_max(b, n.count, 0.0, HFDEM_LAMBDA(idx c) {
-    if (!(n.volume[c] > 0)) return 0.0;
-    const real d = fabs(n.pressure[c] - check[c]) / scale;
-    return dt_node[c] < 1e299 ? d / (span * dt_node[c]) : 0.0;
-  });
-  forall(b, n.count, HFDEM_LAMBDA(idx c) { check[c] = n.pressure[c]; });
-  return r;
-}
-
-}  // namespace hfdem::fracture_flow
+}  // namespace hfdem

@@ -1,291 +1,213 @@
-// FDEM solid (eq 21-22): large-strain constant-strain triangles with viscous damping, lumped masses,
-// explicit central differences. One fused triangle kernel: stress, nodal forces, gathered joint forces,
-// external loads, constraints and integration of its own three corner nodes (docs/theory.md §mechanics).
+// Mechanics module: the FDEM solid of eq 21-22 with its cohesive joints (eq 19) and contact
+// (kernels/mechanics.hpp, joints.hpp, contact.hpp), loaded by the fluids through the couplings (eq 23, 25-26).
 #pragma once
-#include <cmath>
-#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
 
-#include "backend/array.hpp"
+#include "kernels/checks.hpp"
+#include "kernels/contact.hpp"
+#include "kernels/joints.hpp"
+#include "kernels/mechanics.hpp"
+#include "make_state.hpp"
+#include "modules/contact_search.hpp"
+#include "modules/module.hpp"
+#include "schema.hpp"
 
-namespace hfdem::mechanics {
+namespace hfdem {
 
-/// Elastic constants of the triangles and the damping of eq 21.
-struct Material {
-  real dev = 0;      // E/(1+nu): deviatoric coefficient (twice the shear modulus)
-  real vol = 0;      // E/((1+nu)(1-2nu)): spherical coefficient (plane strain)
-  real eta = 0;      // viscous damping mu of eq 21 [Pa s]
-  real sxx0 = 0, syy0 = 0, sxy0 = 0;  // initial (in-situ) stress, tension positive [Pa]
-};
-
-/// Plane-strain P-wave modulus E(1-nu)/((1+nu)(1-2nu)).
-HFDEM_HD inline real p_wave_modulus(real E, real nu) { return E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)); }
-
-/// 2x2 matrices as [a00, a01, a10, a11].
-HFDEM_HD inline real det2(const real a[4]) { return a[0] * a[3] - a[1] * a[2]; }
-HFDEM_HD inline void inv2(const real a[4], real o[4]) {
-  const real d = det2(a);
-  o[0] = a[3] / d;
-  o[1] = -a[1] / d;
-  o[2] = -a[2] / d;
-  o[3] = a[0] / d;
-}
-HFDEM_HD inline void mul2(const real a[4], const real b[4], real o[4]) {
-  o[0] = a[0] * b[0] + a[1] * b[2];
-  o[1] = a[0] * b[1] + a[1] * b[3];
-  o[2] = a[2] * b[0] + a[3] * b[2];
-  o[3] = a[2] * b[1] + a[3] * b[3];
+/// Broken joints (damage 1) now.
+template <class B>
+idx count_broken(B b, MechanicsState<B>& me) {
+  const Span<const real> d = me.j_damage.cspan();
+  return static_cast<idx>(reduce_sum(b, d.size, HFDEM_LAMBDA(idx j) { return d[j] >= 1 ? 1.0 : 0.0; }));
 }
 
-/// Edge matrix [p1 - p0, p2 - p0] (columns) of a triangle.
-HFDEM_HD inline void edge_matrix(const real x[3], const real y[3], real d[4]) {
-  d[0] = x[1] - x[0];
-  d[1] = x[2] - x[0];
-  d[2] = y[1] - y[0];
-  d[3] = y[2] - y[0];
+/// New contact candidates at the current positions (host grid search, contact_search.cpp).
+template <class B>
+void search_contacts(B b, MechanicsState<B>& me, const MechanicsSetup& su, const Model& m) {
+  const auto x = me.x.download(), y = me.y.download();  // transfer: contact search
+  const ContactList cl = find_contacts(m, su, x, y, me.j_damage.download(), su.skin);
+  const bool any = !cl.node.empty();
+  me.c_node = Array<idx, B>("mechanics", cl.node);
+  me.c_e0 = Array<idx, B>("mechanics", cl.e0);
+  me.c_e1 = Array<idx, B>("mechanics", cl.e1);
+  me.c_tri_row = Array<idx, B>("mechanics", any ? cl.tri_row : std::vector<idx>());
+  me.c_row_begin = Array<idx, B>("mechanics", cl.row_begin);
+  me.c_slot = Array<idx, B>("mechanics", cl.slot);
+  me.c_force = Array<real, B>("mechanics", static_cast<idx>(6 * cl.node.size()));
+  me.x_search = Array<real, B>("mechanics", x);
+  me.y_search = Array<real, B>("mechanics", y);
+  me.searched_broken = count_broken(b, me);
+  ++me.searches;
 }
 
-/// Cauchy stress of eq 21 from the deformation gradient F = Ds Dm^-1 and the velocity gradient
-/// L = Dv Ds^-1: T = [E/(1+nu) E_d + E/((1+nu)(1-2nu)) E_s + 2 mu D] / sqrt|det F| + initial stress,
-/// with E = (F F^T - I)/2 split into its deviatoric (E_d) and spherical (E_s) parts. A rigid rotation
-/// gives F F^T = I and no stress. Returns det F (<= 0: inverted).
-HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], const real vy[3],
-                            const real dm_inv[4], const Material& mat, real s[3]) {
-  real ds[4], f[4];
-  edge_matrix(x, y, ds);
-  mul2(ds, dm_inv, f);
-  const real J = det2(f);
-  // E = (F F^T - I) / 2
-  const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
-  const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
-  const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
-  const real sph = 0.5 * (exx + eyy);
-  real sxx = mat.dev * (exx - sph) + mat.vol * sph;
-  real syy = mat.dev * (eyy - sph) + mat.vol * sph;
-  real sxy = mat.dev * exy;
-  if (mat.eta > 0 && J > 0) {
-    real dv[4], dsi[4], l[4];
-    dv[0] = vx[1] - vx[0];
-    dv[1] = vx[2] - vx[0];
-    dv[2] = vy[1] - vy[0];
-    dv[3] = vy[2] - vy[0];
-    inv2(ds, dsi);
-    mul2(dv, dsi, l);  // velocity gradient
-    sxx += 2 * mat.eta * l[0];
-    syy += 2 * mat.eta * l[3];
-    sxy += mat.eta * (l[1] + l[2]);
+/// Checks the solid: finite, bounded velocities and positions, no inverted triangle.
+template <class B>
+void check_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, double t, long long step) {
+  auto tri = me.triangles();
+  char msg[320];
+  const real vlim = su.wave_speed, xlim = su.coord_scale + 10 * su.extent;
+  const Span<const real> vals[4] = {me.vx.cspan(), me.vy.cspan(), me.x.cspan(), me.y.cspan()};
+  const char* names[4] = {"velocity x", "velocity y", "position x", "position y"};
+  for (int k = 0; k < 4; ++k) {
+    const idx bad = first_bad_value(b, vals[k], k < 2 ? vlim : xlim);
+    if (bad < 0) continue;
+    const idx e = bad / 3;
+    const real v = (k == 0 ? me.vx : k == 1 ? me.vy : k == 2 ? me.x : me.y).download()[bad];
+    std::snprintf(msg, sizeof msg,
+                  "mechanics: triangle %d corner %d at (%.6g, %.6g): %s %.6g %s at t = %.6g s (step %lld); "
+                  "lower time.dt_safety or raise the damping",
+                  e, bad % 3, su.x0[bad], su.y0[bad], names[k], v,
+                  is_finite(v) ? (k < 2 ? "exceeds the P-wave speed (blow-up)" : "left the domain (blow-up)")
+                               : "is not finite",
+                  t, step);
+    throw Failure(msg);
   }
-  const real scale = 1 / sqrt(fabs(J));
-  s[0] = sxx * scale + mat.sxx0;
-  s[1] = syy * scale + mat.syy0;
-  s[2] = sxy * scale + mat.sxy0;
-  return J;
-}
-
-/// Nodal forces of eq 22: each edge carries T n L (outward normal n, current length L), half to each of
-/// its two corners, acting on the element's nodes with the opposite sign (internal force -int B^T T).
-HFDEM_HD inline void nodal_forces(const real x[3], const real y[3], const real s[3], real fx[3], real fy[3]) {
-  for (int m = 0; m < 3; ++m) fx[m] = fy[m] = 0;
-  for (int m = 0; m < 3; ++m) {
-    const int n = (m + 1) % 3;
-    const real nlx = y[n] - y[m], nly = -(x[n] - x[m]);  // outward normal times length (counter-clockwise)
-    const real tx = 0.5 * (s[0] * nlx + s[2] * nly), ty = 0.5 * (s[2] * nlx + s[1] * nly);
-    fx[m] -= tx;
-    fy[m] -= ty;
-    fx[n] -= tx;
-    fy[n] -= ty;
+  const idx inv = mechanics::first_inverted(b, tri);
+  if (inv >= 0) {
+    const real cx = (su.x0[3 * inv] + su.x0[3 * inv + 1] + su.x0[3 * inv + 2]) / 3;
+    const real cy = (su.y0[3 * inv] + su.y0[3 * inv + 1] + su.y0[3 * inv + 2]) / 3;
+    std::snprintf(msg, sizeof msg, "mechanics: triangle %d at (%.6g, %.6g) is inverted (det F <= 0) at t = %.6g s (step %lld)",
+                  inv, cx, cy, t, step);
+    throw Failure(msg);
   }
 }
 
-/// Triangles and their corner nodes (slot 3e+m). Positions stay FP64.
-struct TriangleView {
-  idx count = 0;
-  Span<real> x, y, vx, vy;       // 3 per triangle: current positions and velocities
-  Span<const real> dm_inv;       // 4 per triangle: inverse of the initial edge matrix
-  Span<const real> mass;         // 1 per triangle: lumped mass of each corner, rho A / 3 [kg/m]
-  Span<const idx> edge_joint;    // 3 per triangle: 2*joint + side of the joint on edge m, or -1
-  Span<const idx> bc;            // 1 per triangle: row in the boundary arrays, or -1
-};
-
-/// Boundary corners, by row (3 per boundary triangle): constraint mask (bit 0: x, bit 1: y), prescribed
-/// velocity, dead load (tractions, held in-situ stress), and the reaction the constraint exerts.
-struct BoundaryView {
-  Span<const std::int8_t> fix;   // 3 per row
-  Span<const real> velocity;     // 6 per row: vx, vy per corner
-  Span<const real> load;         // 6 per row: fx, fy per corner [N/m]
-  Span<real> reaction;           // 6 per row
-};
-
-/// Contact forces gathered by the triangles (contact.hpp): per triangle a row of 3 corner ranges of
-/// slots into the pair force buffer; empty when contact is off.
-struct ContactGather {
-  Span<const idx> tri_row, row_begin, slot;
-  Span<const real> force;
-};
-
-/// Pore pressure on the solid (coupling.hpp, eq 25-26): the triangle's total stress is its effective
-/// stress minus alpha times the mean pressure of its corners' pore nodes. Empty when uncoupled.
-struct PoreLoad {
-  Span<const real> pressure;
-  Span<const idx> tri_pore;
-  real alpha = 0;
-};
-
-HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
-  if (pl.pressure.size == 0) return;
-  const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
-                  pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
-  s[0] -= pl.alpha * p;
-  s[1] -= pl.alpha * p;
-}
-
-/// One explicit step of every triangle: forces from eq 21-22, the joint forces gathered from their
-/// per-joint buffer (8 per joint: side 0 node 0, node 1, side 1 node 0, node 1), external loads,
-/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners.
+/// Mechanics fields of one output (schema.hpp names): displacements and velocities per corner, stress per
+/// triangle, joint state, and the reaction of each mechanical [[boundary]] entry.
 template <class B>
-void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, ContactGather cg, PoreLoad pl,
-          Material mat, real gy, real mass_damping, real dt) {
-  forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
-    real x[3], y[3], vx[3], vy[3], s[3], fx[3], fy[3];
-    for (int m = 0; m < 3; ++m) {
-      x[m] = t.x[3 * e + m];
-      y[m] = t.y[3 * e + m];
-      vx[m] = t.vx[3 * e + m];
-      vy[m] = t.vy[3 * e + m];
-    }
-    real dmi[4];
-    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    stress(x, y, vx, vy, dmi, mat, s);
-    add_pore_pressure(pl, e, s);
-    nodal_forces(x, y, s, fx, fy);
-    for (int m = 0; m < 3; ++m) {
-      const idx a = t.edge_joint[3 * e + m];  // edge m: this corner is node 0 of the joint side
-      if (a >= 0) {
-        fx[m] += joint_force[4 * a + 0];
-        fy[m] += joint_force[4 * a + 1];
-      }
-      const idx b = t.edge_joint[3 * e + (m + 2) % 3];  // edge m-1: node 1
-      if (b >= 0) {
-        fx[m] += joint_force[4 * b + 2];
-        fy[m] += joint_force[4 * b + 3];
-      }
-    }
-    if (cg.tri_row.size > 0) {
-      const idx row = cg.tri_row[e];
-      if (row >= 0)
-        for (int m = 0; m < 3; ++m)
-          for (idx k = cg.row_begin[3 * row + m]; k < cg.row_begin[3 * row + m + 1]; ++k) {
-            fx[m] += cg.force[cg.slot[k]];
-            fy[m] += cg.force[cg.slot[k] + 1];
-          }
-    }
-    const real mass = t.mass[e];
-    const idx r = t.bc[e];
-    for (int m = 0; m < 3; ++m) {
-      real gx_m = fx[m];
-      real gy_m = fy[m] + mass * gy;
-      std::int8_t fix = 0;
-      if (r >= 0) {
-        const idx k = 3 * r + m;
-        gx_m += bv.load[2 * k];
-        gy_m += bv.load[2 * k + 1];
-        fix = bv.fix[k];
-        bv.reaction[2 * k] = (fix & 1) ? -gx_m : 0.0;  // what the constraint exerts (no damping force)
-        bv.reaction[2 * k + 1] = (fix & 2) ? -gy_m : 0.0;
-      }
-      gx_m -= mass_damping * mass * vx[m];
-      gy_m -= mass_damping * mass * vy[m];
-      const real nvx = (fix & 1) ? bv.velocity[2 * (3 * r + m)] : vx[m] + dt * gx_m / mass;
-      const real nvy = (fix & 2) ? bv.velocity[2 * (3 * r + m) + 1] : vy[m] + dt * gy_m / mass;
-      t.vx[3 * e + m] = nvx;
-      t.vy[3 * e + m] = nvy;
-      t.x[3 * e + m] = x[m] + dt * nvx;
-      t.y[3 * e + m] = y[m] + dt * nvy;
-    }
-  });
-}
-
-/// Largest distance of a corner from its position at the last contact search [m].
-template <class B>
-real max_moved(B b, Span<const real> x, Span<const real> y, Span<const real> xb, Span<const real> yb) {
-  return reduce_max(b, x.size, 0.0, HFDEM_LAMBDA(idx c) {
-    const real dx = x[c] - xb[c], dy = y[c] - yb[c];
-    return sqrt(dx * dx + dy * dy);
-  });
-}
-
-/// Total stress of triangle e at its current corners: eq 21 (with the in-situ part) less alpha p (eq 25).
-HFDEM_HD inline void total_stress(const TriangleView& t, const Material& mat, const PoreLoad& pl, idx e, real s[3]) {
-  real x[3], y[3], vx[3], vy[3], dmi[4];
-  for (int m = 0; m < 3; ++m) {
-    x[m] = t.x[3 * e + m];
-    y[m] = t.y[3 * e + m];
-    vx[m] = t.vx[3 * e + m];
-    vy[m] = t.vy[3 * e + m];
+void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const Model& m, mechanics::PoreLoad pl,
+                     Fields& f) {
+  auto x = me.x.download(), y = me.y.download();
+  for (std::size_t c = 0; c < x.size(); ++c) {
+    x[c] -= su.x0[c];
+    y[c] -= su.y0[c];
   }
-  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-  stress(x, y, vx, vy, dmi, mat, s);
-  add_pore_pressure(pl, e, s);
-}
-
-/// Total stress of every triangle (3 per triangle: xx, yy, xy) for output.
-template <class B>
-void element_stress(B, TriangleView t, Material mat, PoreLoad pl, Span<real> out) {
-  forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
-    real s[3];
-    total_stress(t, mat, pl, e, s);
-    for (int k = 0; k < 3; ++k) out[3 * e + k] = s[k];
-  });
-}
-
-/// Deformation gradient F = Ds Dm^-1 of triangle e at its current corner positions.
-HFDEM_HD inline void deformation_gradient(const TriangleView& t, idx e, real f[4]) {
-  real x[3], y[3], ds[4], dmi[4];
-  for (int m = 0; m < 3; ++m) {
-    x[m] = t.x[3 * e + m];
-    y[m] = t.y[3 * e + m];
+  f[schema::kDisplacementX] = std::move(x);
+  f[schema::kDisplacementY] = std::move(y);
+  f[schema::kVelocityX] = me.vx.download();
+  f[schema::kVelocityY] = me.vy.download();
+  mechanics::element_stress(b, me.triangles(), su.material, pl, me.stress.span());
+  const auto s = me.stress.download();
+  const std::size_t ne = s.size() / 3;
+  std::vector<double> sxx(ne), syy(ne), sxy(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    sxx[e] = s[3 * e];
+    syy[e] = s[3 * e + 1];
+    sxy[e] = s[3 * e + 2];
   }
-  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-  edge_matrix(x, y, ds);
-  mul2(ds, dmi, f);
+  f[schema::kStressXX] = std::move(sxx);
+  f[schema::kStressYY] = std::move(syy);
+  f[schema::kStressXY] = std::move(sxy);
+  f[schema::kDamage] = me.j_damage.download();
+  f[schema::kBreakTime] = me.j_break_time.download();
+  const auto mode = me.j_mode.download();
+  f[schema::kBreakMode] = std::vector<double>(mode.begin(), mode.end());
+  f[schema::kSlip] = me.j_slip.download();
+  f[schema::kJointWork] = me.j_work.download();
+  const auto r = me.b_reaction.download();
+  std::vector<double> force(2 * static_cast<std::size_t>(m.n_mech_bc()), 0.0);
+  for (std::size_t k = 0; k < su.b_entry.size(); ++k)
+    if (su.b_entry[k] >= 0) {
+      force[2 * su.b_entry[k]] += r[2 * k];
+      force[2 * su.b_entry[k] + 1] += r[2 * k + 1];
+    }
+  f[schema::kBoundaryForce] = std::move(force);
 }
 
-/// First triangle whose deformation gradient has det F <= 0 (inverted) or is not finite; -1 if none.
+/// The solid: joint forces from the current positions (with the fracture pressure of step n), contact,
+/// then each triangle's stress, gathered forces and loads (with the pore pressure of step n) and the
+/// integration of its corners.
 template <class B>
-idx first_inverted(B b, TriangleView t) {
-  const real first = reduce_min(b, t.count, 1e300, HFDEM_LAMBDA(idx e) {
-    real f[4];
-    deformation_gradient(t, e, f);
-    const real J = det2(f);
-    return (is_finite(J) && J > 0) ? 1e300 : static_cast<real>(e);
-  });
-  return first < 1e299 ? static_cast<idx>(first) : -1;
-}
+class MechanicsModule final : public Module<B> {
+ public:
+  MechanicsModule(B b, const Model& m, const Setups& su, MechanicsState<B>& me)
+      : b_(b), m_(m), su_(su.mech), me_(me), p_(m.params) {}
+  const char* name() const override { return "mechanics"; }
 
-/// Kinetic energy sum m v^2 / 2 [J/m].
-template <class B>
-real kinetic_energy(B b, TriangleView t) {
-  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
-    real s = 0;
-    for (int m = 0; m < 3; ++m) s += t.vx[3 * e + m] * t.vx[3 * e + m] + t.vy[3 * e + m] * t.vy[3 * e + m];
-    return 0.5 * t.mass[e] * s;
-  });
-}
+  /// The fluid loads the couplings put on the solid: fracture pressure on the joints' faces (eq 23-24)
+  /// and pore pressure on the triangles (eq 25-26).
+  void take_fluid_load(joints::FluidLoad f) { fluid_ = f; }
+  void take_pore_load(mechanics::PoreLoad pl) { pore_ = pl; }
+  const mechanics::PoreLoad& pore_load() const { return pore_; }
 
-/// Strain energy of the triangles, A0 (E:C:E)/2 with the elastic part of eq 21 (no initial stress) [J/m].
-template <class B>
-real strain_energy(B b, TriangleView t, Material mat) {
-  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
-    real f[4];
-    deformation_gradient(t, e, f);
-    const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
-    const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
-    const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
-    const real sph = 0.5 * (exx + eyy);
-    const real dxx = exx - sph, dyy = eyy - sph;
-    const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
-    const real area0 = 0.5 / (t.dm_inv[4 * e] * t.dm_inv[4 * e + 3] - t.dm_inv[4 * e + 1] * t.dm_inv[4 * e + 2]);
-    return w * area0;
-  });
-}
+  void read(const RestartFields& r) override {
+    const std::size_t nc = su_.x0.size(), nj = static_cast<std::size_t>(m_.n_joints());
+    std::vector<real> x = r.get(schema::kDisplacementX, nc), y = r.get(schema::kDisplacementY, nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      x[c] += su_.x0[c];
+      y[c] += su_.y0[c];
+    }
+    me_.x.upload(x);
+    me_.y.upload(y);
+    me_.vx.upload(r.get(schema::kVelocityX, nc));
+    me_.vy.upload(r.get(schema::kVelocityY, nc));
+    me_.j_damage.upload(r.get(schema::kDamage, nj));
+    me_.j_break_time.upload(r.get(schema::kBreakTime, nj));
+    me_.j_slip.upload(r.get(schema::kSlip, 2 * nj));
+    me_.j_work.upload(r.get(schema::kJointWork, nj));
+    const auto& mode = r.get(schema::kBreakMode, nj);
+    me_.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
+  }
+  void sync() override {
+    if (su_.contact) search_contacts(b_, me_, su_, m_);
+  }
+  StepWish stable_step() override { return {p_.dt_safety * su_.critical_dt, false}; }
+  real critical_dt() const override { return su_.critical_dt; }
+  void advance(const StepInfo& s) override {
+    joints::forces(b_, me_.joints(), me_.x.cspan(), me_.y.cspan(), me_.vx.cspan(), me_.vy.cspan(),
+                   me_.materials.cspan(), su_.loading, s.t, s.h, me_.j_force.span(), fluid_);
+    if (me_.c_node.size() > 0)
+      contact::forces(b_, me_.pairs(), me_.x.cspan(), me_.y.cspan(), me_.vx.cspan(), me_.vy.cspan(), me_.mass.cspan(),
+                      su_.contact_params, s.h);
+    mechanics::step(b_, me_.triangles(), me_.boundary(), me_.j_force.cspan(), me_.gather(), pore_, su_.material,
+                    su_.gravity_y, su_.mass_damping, s.h);
+  }
+  void check(double t, long long step, real) override {
+    check_mechanics(b_, me_, su_, t, step);
+    if (su_.contact &&
+        (mechanics::max_moved(b_, me_.x.cspan(), me_.y.cspan(), me_.x_search.cspan(), me_.y_search.cspan()) >
+             0.5 * su_.skin ||
+         count_broken(b_, me_) != me_.searched_broken))
+      search_contacts(b_, me_, su_, m_);
+  }
+  void write(Fields& f) override { write_mechanics(b_, me_, su_, m_, pore_, f); }
+  void summary(std::map<std::string, double>& nums) const override {
+    auto& me = me_;
+    nums["kinetic_energy"] = mechanics::kinetic_energy(b_, me.triangles());
+    nums["strain_energy"] = mechanics::strain_energy(b_, me.triangles(), su_.material);
+    const auto d = me.j_damage.download();
+    const auto w = me.j_work.download();
+    double broken = 0, work = 0;
+    for (std::size_t j = 0; j < d.size(); ++j) {
+      broken += d[j] >= 1 && m_.joint_kind[j] != static_cast<std::int8_t>(JointKind::Fracture);
+      work += w[j];
+    }
+    nums["broken_joints"] = broken;
+    nums["joint_work"] = work;
+    nums["wave_speed"] = su_.wave_speed;
+    nums["contact_searches"] = double(me.searches);
+    nums["contact_pairs"] = double(me.c_node.size());
+    nums["damping"] = su_.material.eta;
+  }
+  std::string describe() const override {
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "mechanics: P-wave speed %.4g m/s, smallest height %.4g m, element / joint frequency %.4g / %.4g "
+                  "1/s, damping %.4g Pa s",
+                  su_.wave_speed, su_.min_height, su_.omega_element, su_.omega_joint, su_.material.eta);
+    return line;
+  }
 
-}  // namespace hfdem::mechanics
+ private:
+  B b_;
+  const Model& m_;
+  const MechanicsSetup& su_;
+  MechanicsState<B>& me_;
+  const Params& p_;
+  joints::FluidLoad fluid_{};
+  mechanics::PoreLoad pore_{};
+};
+
+}  // namespace hfdem

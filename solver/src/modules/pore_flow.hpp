@@ -1,213 +1,152 @@
-// Pore seepage on triangles with split pore nodes (eq 4-12): head gradient, nodal flux, explicit update.
+// Pore-flow module: the matrix seepage of eq 4-12 stepped by the run loop (kernels/pore_flow.hpp).
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
-#include "backend/array.hpp"
-#include "modules/checks.hpp"
+#include "kernels/checks.hpp"
+#include "kernels/coupling.hpp"
+#include "kernels/pore_flow.hpp"
+#include "make_state.hpp"
+#include "modules/module.hpp"
+#include "schema.hpp"
 
-namespace hfdem::pore_flow {
+namespace hfdem {
 
-constexpr real kGravity = 9.81;
+/// Substeps of `step` that fill `dt` (1 when it fits).
+inline long long substeps_for(real dt, real step) {
+  const double n = std::ceil(dt / step - 1e-9);
+  return n > 1 ? static_cast<long long>(std::fmin(n, 1e18)) : 1LL;
+}
 
-/// Triangle corners (slot 3e+m), their pore nodes and the matrix mobility k/mu [m^2/(Pa s)].
-struct TriangleView {
-  idx count = 0;
-  Span<const real> x, y;         // 3 per triangle, counter-clockwise
-  Span<const idx> pore_node;     // 3 per triangle
-  Span<const real> mobility;     // 1 per triangle
+/// A node coupled to nothing has no pseudo-time step; with an inflow it has no steady state either.
+inline void refuse_uncoupled(const Model& m, const std::vector<real>& dt_node, const std::vector<real>& inflow,
+                             const std::vector<std::int8_t>& fixed, const char* what,
+                             const std::vector<std::int32_t>& vertex) {
+  for (std::size_t k = 0; k < dt_node.size(); ++k)
+    if (!fixed[k] && !(dt_node[k] < 1e299) && inflow[k] != 0)
+      throw Error(std::string("steady: ") + what + " " + std::to_string(k) + " at (" + std::to_string(m.vx[vertex[k]]) +
+                  ", " + std::to_string(m.vy[vertex[k]]) +
+                  ") takes an inflow but is coupled to nothing (zero permeability?): it has no steady state");
+}
+
+/// The pore nodes: corner inflows at the step's start, then the eq 11 update with the fractures'
+/// exchange and (with mechanics) the triangles' volume change, subcycled when its eq 12 step is below
+/// the solid's.
+template <class B>
+class PoreFlowModule final : public Module<B> {
+ public:
+  /// `exchange`: the fractures' exchange fluxes of the step (4 per segment) and `allowance` the exchange
+  /// the eq 12 step must allow for (empty without fracture flow). `inside_solid`: subcycled inside the
+  /// mechanics step. `local`: steady pseudo-time, each node at its own step.
+  PoreFlowModule(B b, const Model& m, const Setups& su, PoreFlowState<B>& pr, Span<const real> exchange,
+                 Span<const real> allowance, bool inside_solid, bool local)
+      : b_(b), m_(m), su_(su.pore), pr_(pr), p_(m.params), exchange_(exchange), allowance_(allowance),
+        inside_solid_(inside_solid), local_(local),
+        rho_g_(m.params.physics.gravity ? m.params.fluid_density * pore_flow::kGravity : 0.0) {
+    this->begins = true;
+  }
+  const char* name() const override { return "pore_flow"; }
+
+  /// With mechanics (the couplings set these): the triangles' volume change of the step, taken again by
+  /// every later substep (eq 11); and whether eq 27 changes k, so that the step is re-checked.
+  void take_volume_change(Span<const real> rate) { volume_rate_ = rate; }
+  void step_follows_permeability() { step_varies_ = true; }
+
+  void read(const RestartFields& r) override {
+    pr_.pressure.upload(r.get(schema::kPorePressure, m_.n_pore()));
+    pr_.check.upload(r.get(schema::kPorePressure, m_.n_pore()));
+  }
+  StepWish stable_step() override {
+    critical_ = current_critical_dt();
+    return {p_.dt_safety * critical_, inside_solid_};
+  }
+  real critical_dt() const override { return critical_; }
+  void set_step(real dt) override {
+    dt_ = dt;
+    const real own = p_.dt_safety * critical_;
+    if (inside_solid_) sub_ = substeps_for(dt, own);
+    if (sub_ > 100000)
+      throw Error("pore_flow: its stable step " + std::to_string(own / p_.dt_safety) + " s would need " +
+                  std::to_string(sub_) + " substeps per mechanics step; the matrix is too permeable for this mesh");
+    if (sub_ > 1 && allowance_.data) {
+      // The exchange is taken once per mechanics step: it must be stable at that step on its own.
+      const real c = pore_flow::exchange_critical_dt(b_, pr_.nodes(), allowance_, pr_.dt_node.span());
+      if (p_.dt_safety * c < dt * (1 - 1e-9))
+        throw Error("pore_flow: the exchange with the fractures needs a step of " + std::to_string(c) +
+                    " s, below the mechanics step " + std::to_string(dt) +
+                    " s, and is not subcycled; lower the fractures' exchange (exchange_coefficient or normal_permeability)");
+    }
+    if (local_) refuse_uncoupled(m_, pr_.dt_node.download(), su_.inflow, su_.fixed, "pore node", m_.pore_vertex);
+  }
+  void begin_step(const StepInfo&) override {  // eq 4-10 from the pressures at the step's start
+    pore_flow::compute_inflow(b_, pr_.triangles(), pr_.nodes().pressure, pr_.q_corner.span(), rho_g_);
+  }
+  void advance(const StepInfo& s) override {
+    const Span<const real> dt_node = local_ ? Span<const real>(pr_.dt_node.cspan()) : Span<const real>{};
+    for (long long k = 0; k < sub_; ++k) {
+      if (k > 0) {  // later substeps: new corner inflows, the step's volume change again
+        pore_flow::compute_inflow(b_, pr_.triangles(), pr_.nodes().pressure, pr_.q_corner.span(), rho_g_);
+        if (volume_rate_.data) coupling::add_volume_change(b_, volume_rate_, pr_.q_corner.span());
+      }
+      pore_flow::update_pressure(b_, pr_.nodes(), pr_.q_corner.cspan(), exchange_, s.factor / sub_, dt_node);
+      pore_flow::equalize_groups(b_, pr_.nodes(), pr_.group_begin.cspan(), pr_.group_node.cspan());  // eq 20
+    }
+    steps_ += sub_;
+  }
+  void check(double t, long long step, real scale) override {
+    const idx bad = first_bad_value(b_, pr_.pressure.cspan(), 1e6 * scale);
+    if (bad >= 0) {
+      const idx v = m_.pore_vertex[bad];
+      throw Failure(blow_up_message("pore_flow", "pore node", bad, m_.vx[v], m_.vy[v], pr_.pressure.download()[bad],
+                                    t, step));
+    }
+    if (!step_varies_) return;
+    // Eq 27 changes k: the pore step must stay above the run's step.
+    const real c = current_critical_dt();
+    critical_ = std::fmin(critical_, c);
+    sub_ = std::max(sub_, substeps_for(dt_, p_.dt_safety * c));
+    if (sub_ > 100000) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "pore_flow: permeability from stress (eq 27) raised k until the pore step %.3g s would need "
+                    "%lld substeps per mechanics step at t = %.6g s (step %lld); lower rock.permeability_beta",
+                    c, sub_, t, step);
+      throw Failure(msg);
+    }
+  }
+  real steady_change(real scale, real local_span) override {
+    const Span<const real> dt_node = local_ ? Span<const real>(pr_.dt_node.cspan()) : Span<const real>{};
+    return pore_flow::max_relative_change(b_, pr_.nodes(), pr_.check.span(), scale, dt_node, local_span);
+  }
+  real pressure_scale() const override { return su_.pressure_scale; }
+  void write(Fields& f) override { f[schema::kPorePressure] = pr_.pressure.download(); }
+  void summary(std::map<std::string, double>& nums) const override {
+    if (inside_solid_) nums["pore_flow_steps"] = double(steps_);
+  }
+  std::string describe() const override {
+    return inside_solid_ && sub_ > 1
+               ? "pore_flow: subcycled " + std::to_string(sub_) + " times inside each mechanics step"
+               : std::string();
+  }
+
+ private:
+  real current_critical_dt() {
+    return pore_flow::critical_dt(b_, pr_.triangles(), pr_.nodes(), pr_.q_corner.span(), allowance_,
+                                  pr_.dt_node.span());
+  }
+  B b_;
+  const Model& m_;
+  const PoreSetup& su_;
+  PoreFlowState<B>& pr_;
+  const Params& p_;
+  Span<const real> exchange_, allowance_, volume_rate_;
+  bool inside_solid_, local_, step_varies_ = false;
+  real rho_g_;
+  real critical_ = NAN, dt_ = 0;
+  long long sub_ = 1, steps_ = 0;
 };
 
-/// Pore nodes: pressure, tributary volume, Biot modulus, boundary data; `corner` gathers the slots.
-struct PoreView {
-  idx count = 0;
-  Span<real> pressure;
-  Span<const real> volume;        // m^3 per unit thickness
-  Span<const real> biot_modulus;  // M [Pa]
-  Span<const real> inflow;        // boundary inflow [m^2/s], into the node
-  Span<const std::int8_t> fixed;  // 1: Dirichlet
-  Span<const real> fixed_value;
-  Span<const idx> corner_begin, corner;  // CSR pore node -> corner slots
-  Span<const idx> ex_begin, ex_slot;     // CSR pore node -> exchange slots 4g+j (empty without fracture_flow)
-};
-
-/// Head gradient of a linear field from edge averages (eq 7), in pressure units: grad psi [Pa/m].
-/// Edge m runs from corner m to m+1; eps = [[0, 1], [-1, 0]].
-HFDEM_HD inline void edge_gradient(const real x[3], const real y[3], const real psi[3], real& gx, real& gy) {
-  const real area2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
-  real sx = 0, sy = 0;
-  for (int m = 0; m < 3; ++m) {
-    const int n = (m + 1) % 3;
-    const real avg = 0.5 * (psi[m] + psi[n]);
-    sx += avg * (y[n] - y[m]);   // eq 7: eps_xj dx_j = dy
-    sy -= avg * (x[n] - x[m]);   //        eps_yj dx_j = -dx
-  }
-  gx = 2 * sx / area2;
-  gy = 2 * sy / area2;
-}
-
-/// Flow into each corner of one triangle [m^2/s] (eq 8-9): Q_i = -q.n_i L_i / 2, q = -mobility grad psi.
-HFDEM_HD inline void triangle_inflow(const real x[3], const real y[3], const real psi[3], real mobility, real q_in[3]) {
-  real gx, gy;
-  edge_gradient(x, y, psi, gx, gy);
-  const real qx = -mobility * gx, qy = -mobility * gy;  // eq 8
-  for (int i = 0; i < 3; ++i) {
-    const int a = (i + 1) % 3, b = (i + 2) % 3;  // edge opposite corner i
-    const real nlx = y[b] - y[a], nly = -(x[b] - x[a]);  // outward normal times length
-    q_in[i] = -0.5 * (qx * nlx + qy * nly);  // eq 9
-  }
-}
-
-/// Row sums |K_ij| of the triangle's conductance matrix at each corner [m^2/(s Pa)] (for eq 12).
-HFDEM_HD inline void triangle_row_abs(const real x[3], const real y[3], real mobility, real r[3]) {
-  const real area2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
-  real nx[3], ny[3];
-  for (int i = 0; i < 3; ++i) {
-    const int a = (i + 1) % 3, b = (i + 2) % 3;
-    nx[i] = y[b] - y[a];
-    ny[i] = -(x[b] - x[a]);
-  }
-  for (int i = 0; i < 3; ++i) {
-    r[i] = 0;
-    for (int j = 0; j < 3; ++j) r[i] += fabs(mobility * (nx[i] * nx[j] + ny[i] * ny[j]) / (2 * area2));
-  }
-}
-
-/// Pressure update of one node (eq 11; the mechanical term enters with coupling).
-HFDEM_HD inline real updated_pressure(real p, real biot_modulus, real inflow, real volume, real dt) {
-  return p + biot_modulus * inflow / volume * dt;  // eq 11
-}
-
-/// Biot modulus (eq 11): K_w / n when alpha = 1, else K_w / (n + (alpha - n)(1 - alpha) K_w / K).
-HFDEM_HD inline real biot_modulus(real fluid_bulk, real porosity, real alpha, real drained_bulk) {
-  if (alpha == 1) return fluid_bulk / porosity;
-  return fluid_bulk / (porosity + (alpha - porosity) * (1 - alpha) * fluid_bulk / drained_bulk);
-}
-
-/// Per-triangle corner inflows into `q_corner` (slot 3e+m); psi = p + rho g y (eq 5).
-template <class B>
-void compute_inflow(B b, TriangleView t, Span<const real> p, Span<real> q_corner, real rho_g) {
-  forall(b, t.count, HFDEM_LAMBDA(idx e) {
-    real x[3], y[3], psi[3], q[3];
-    for (int m = 0; m < 3; ++m) {
-      x[m] = t.x[3 * e + m];
-      y[m] = t.y[3 * e + m];
-      psi[m] = p[t.pore_node[3 * e + m]] + rho_g * y[m];
-    }
-    triangle_inflow(x, y, psi, t.mobility[e], q);
-    for (int m = 0; m < 3; ++m) q_corner[3 * e + m] = q[m];
-  });
-}
-
-/// Gathers corner inflows (eq 10) and fracture exchange (eq 16, `ex` may be empty) per node in CSR
-/// order and advances free nodes by dt (eq 11, 16), or by `scale * dt_node[k]` when `dt_node` is given
-/// (local pseudo-time steps of the explicit steady route).
-template <class B>
-void update_pressure(B b, PoreView n, Span<const real> q_corner, Span<const real> ex, real dt,
-                     Span<const real> dt_node = {}) {
-  const bool with_ex = ex.size > 0, local = dt_node.size > 0;
-  forall(b, n.count, HFDEM_LAMBDA(idx k) {
-    if (n.fixed[k]) {
-      n.pressure[k] = n.fixed_value[k];
-      return;
-    }
-    if (local && !(dt_node[k] < 1e299)) return;  // uncoupled: no pseudo-time step of its own
-    real q = n.inflow[k];
-    for (idx s = n.corner_begin[k]; s < n.corner_begin[k + 1]; ++s) q += q_corner[n.corner[s]];  // eq 10
-    if (with_ex)
-      for (idx s = n.ex_begin[k]; s < n.ex_begin[k + 1]; ++s) q += ex[n.ex_slot[s]];  // eq 16
-    n.pressure[k] = updated_pressure(n.pressure[k], n.biot_modulus[k], q, n.volume[k], local ? dt * dt_node[k] : dt);
-  });
-}
-
-/// Pore nodes that act as one (eq 20: the two sides of an intact fracture path): each group takes the
-/// volume-weighted mean of its members' updated pressures, which is the update of the merged node.
-template <class B>
-void equalize_groups(B b, PoreView n, Span<const idx> group_begin, Span<const idx> group_node) {
-  if (group_begin.size < 2) return;
-  forall(b, group_begin.size - 1, HFDEM_LAMBDA(idx g) {
-    real w = 0, wp = 0;
-    idx fixed = -1;  // a fixed member gives the group its value
-    for (idx s = group_begin[g]; s < group_begin[g + 1]; ++s) {
-      const idx k = group_node[s];
-      const real c = n.volume[k] / n.biot_modulus[k];
-      w += c;
-      wp += c * n.pressure[k];
-      if (n.fixed[k]) fixed = k;
-    }
-    const real p = fixed >= 0 ? n.fixed_value[fixed] : wp / w;
-    for (idx s = group_begin[g]; s < group_begin[g + 1]; ++s) n.pressure[group_node[s]] = p;
-  });
-}
-
-/// Per-node stable step (eq 12, Gershgorin form) into `dt_node`: 2 V / (M sum_j |K_kj|), the exchange
-/// with fractures adding 2 h L / 2 per exchange slot (`seg_exchange` = h L / 2 per segment, may be empty);
-/// 1e300 for fixed or uncoupled nodes.
-template <class B>
-void node_critical_dt(B b, TriangleView t, PoreView n, Span<real> corner_scratch, Span<const real> seg_exchange,
-                      Span<real> dt_node) {
-  const bool with_ex = seg_exchange.size > 0;
-  forall(b, t.count, HFDEM_LAMBDA(idx e) {
-    real x[3], y[3], r[3];
-    for (int m = 0; m < 3; ++m) {
-      x[m] = t.x[3 * e + m];
-      y[m] = t.y[3 * e + m];
-    }
-    triangle_row_abs(x, y, t.mobility[e], r);
-    for (int m = 0; m < 3; ++m) corner_scratch[3 * e + m] = r[m];
-  });
-  Span<const real> rs = corner_scratch;
-  forall(b, n.count, HFDEM_LAMBDA(idx k) {
-    real s = 0;
-    for (idx c = n.corner_begin[k]; c < n.corner_begin[k + 1]; ++c) s += rs[n.corner[c]];
-    if (with_ex)
-      for (idx c = n.ex_begin[k]; c < n.ex_begin[k + 1]; ++c) s += 2 * seg_exchange[n.ex_slot[c] / 4];
-    dt_node[k] = (!n.fixed[k] && s > 0) ? 2 * n.volume[k] / (n.biot_modulus[k] * s) : 1e300;
-  });
-}
-
-/// Smallest step the fracture exchange alone allows, V / (M sum 2 h L / 2) over the pore nodes (1e300 without).
-template <class B>
-real exchange_critical_dt(B b, PoreView n, Span<const real> seg_exchange, Span<real> dt_node) {
-  if (seg_exchange.size == 0) return 1e300;
-  forall(b, n.count, HFDEM_LAMBDA(idx k) {
-    real s = 0;
-    for (idx c = n.ex_begin[k]; c < n.ex_begin[k + 1]; ++c) s += 2 * seg_exchange[n.ex_slot[c] / 4];
-    dt_node[k] = (!n.fixed[k] && s > 0) ? 2 * n.volume[k] / (n.biot_modulus[k] * s) : 1e300;
-  });
-  Span<const real> d = dt_node;
-  return reduce_min(b, n.count, 1e300, HFDEM_LAMBDA(idx k) { return d[k]; });
-}
-
-/// Critical step of the module: the smallest per-node step (eq 12).
-template <class B>
-real critical_dt(B b, TriangleView t, PoreView n, Span<real> corner_scratch, Span<const real> seg_exchange,
-                 Span<real> dt_node) {
-  node_critical_dt(b, t, n, corner_scratch, seg_exchange, dt_node);
-  Span<const real> d = dt_node;
-  return reduce_min(b, n.count, 1e300, HFDEM_LAMBDA(idx k) { return d[k]; });
-}
-
-/// Fluid stored in the pores, sum V p / M [m^2 per unit thickness, times Pa/Pa].
-template <class B>
-real stored_fluid(B b, PoreView n) {
-  return reduce_sum(b, n.count, HFDEM_LAMBDA(idx k) { return n.volume[k] * n.pressure[k] / n.biot_modulus[k]; });
-}
-
-}  // namespace hfdem::pore_flow
-
-namespace hfdem::pore_flow {
-
-/// Largest |p - check| / scale over nodes, each divided by its own elapsed pseudo-time
-/// `span * dt_node[k]` (the steady criterion of local steps); copies p into check.
-template <class B>
-real max_relative_change(B b, PoreView n, Span<real> check, real scale, Span<const real> dt_node, real span) {
-  const real r = reduce_max(b, n.count, 0.0, HFDEM_LAMBDA(idx k) {
-    const real d = fabs(n.pressure[k] - check[k]) / scale;
-    return dt_node[k] < 1e299 ? d / (span * dt_node[k]) : 0.0;
-  });
-  forall(b, n.count, HFDEM_LAMBDA(idx k) { check[k] = n.pressure[k]; });
-  return r;
-}
-
-
-}  // namespace hfdem::pore_flow
+}  // namespace hfdem

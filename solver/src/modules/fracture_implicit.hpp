@@ -8,6 +8,7 @@
 
 #include "backend/array.hpp"
 #include "model.hpp"
+#include "modules/fracture_flow.hpp"
 #include "state.hpp"
 
 namespace hfdem {
@@ -32,6 +33,43 @@ class ImplicitFractureFlow {
   std::vector<std::int8_t> cavitated_;
   real bulk_modulus_;
   long long solves_ = 0;
+};
+
+/// The coupled fracture network advanced by one backward-Euler solve per mechanics step (the checks,
+/// fields and exchange of the explicit module; its stable step is reported, not used).
+template <class B>
+class FractureImplicitModule final : public FractureFlowModule<B> {
+ public:
+  FractureImplicitModule(B b, const Model& m, const Setups& su, FractureFlowState<B>& fr,
+                         const PoreFlowState<B>* pore)
+      : FractureFlowModule<B>(b, m, su, fr, pore ? pore->pressure.cspan() : Span<const real>{}, true, false),
+        pore_state_(pore), solver_(m, su.fracture, fr.bulk_modulus) {}
+  void advance(const StepInfo& s) override {
+    auto& fr = this->fr_;
+    // transfer: the fracture network's state, once per step (small next to the solid)
+    std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download(), ex;
+    if (pore_state_) {
+      solver_.step(s.h, fr.transmissivity.download(), fr.volume.download(), fluid, pf, fr.exchange.download(),
+                   pore_state_->pressure.download(), &ex);
+      fr.ex_step.upload(ex);
+    } else {
+      solver_.step(s.h, fr.transmissivity.download(), fr.volume.download(), fluid, pf);
+    }
+    fr.fluid.upload(fluid);
+    fr.pressure.upload(pf);
+    ++this->steps_;
+  }
+  void summary(std::map<std::string, double>& nums) const override {
+    FractureFlowModule<B>::summary(nums);
+    nums["fracture_implicit_solves"] = double(solver_.solves());
+  }
+  std::string describe() const override {
+    return "fracture_flow: implicit (backward Euler), one solve per mechanics step";
+  }
+
+ private:
+  const PoreFlowState<B>* pore_state_;
+  ImplicitFractureFlow solver_;
 };
 
 }  // namespace hfdem

@@ -1,5 +1,5 @@
 // Candidate contact pairs by a uniform grid over the separated faces, and their gather lists.
-#include "contact_search.hpp"
+#include "modules/contact_search.hpp"
 
 #include <algorithm>
 #include <cmath>

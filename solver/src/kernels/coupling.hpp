@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "backend/array.hpp"
-#include "modules/mechanics.hpp"
+#include "kernels/mechanics.hpp"
 
 namespace hfdem::coupling {
 

@@ -1,5 +1,5 @@
 // Backward-Euler fracture flow (see fracture_implicit.hpp).
-#include "fracture_implicit.hpp"
+#include "modules/fracture_implicit.hpp"
 
 #include <Eigen/SparseCholesky>
 
@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "error.hpp"
-#include "modules/fracture_flow.hpp"
+#include "kernels/fracture_flow.hpp"
 
 namespace hfdem {
 

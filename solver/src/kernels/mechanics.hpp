@@ -1,0 +1,291 @@
+// FDEM solid (eq 21-22): large-strain constant-strain triangles with viscous damping, lumped masses,
+// explicit central differences. One fused triangle kernel: stress, nodal forces, gathered joint forces,
+// external loads, constraints and integration of its own three corner nodes (docs/theory.md §mechanics).
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+#include "backend/array.hpp"
+
+namespace hfdem::mechanics {
+
+/// Elastic constants of the triangles and the damping of eq 21.
+struct Material {
+  real dev = 0;      // E/(1+nu): deviatoric coefficient (twice the shear modulus)
+  real vol = 0;      // E/((1+nu)(1-2nu)): spherical coefficient (plane strain)
+  real eta = 0;      // viscous damping mu of eq 21 [Pa s]
+  real sxx0 = 0, syy0 = 0, sxy0 = 0;  // initial (in-situ) stress, tension positive [Pa]
+};
+
+/// Plane-strain P-wave modulus E(1-nu)/((1+nu)(1-2nu)).
+HFDEM_HD inline real p_wave_modulus(real E, real nu) { return E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)); }
+
+/// 2x2 matrices as [a00, a01, a10, a11].
+HFDEM_HD inline real det2(const real a[4]) { return a[0] * a[3] - a[1] * a[2]; }
+HFDEM_HD inline void inv2(const real a[4], real o[4]) {
+  const real d = det2(a);
+  o[0] = a[3] / d;
+  o[1] = -a[1] / d;
+  o[2] = -a[2] / d;
+  o[3] = a[0] / d;
+}
+HFDEM_HD inline void mul2(const real a[4], const real b[4], real o[4]) {
+  o[0] = a[0] * b[0] + a[1] * b[2];
+  o[1] = a[0] * b[1] + a[1] * b[3];
+  o[2] = a[2] * b[0] + a[3] * b[2];
+  o[3] = a[2] * b[1] + a[3] * b[3];
+}
+
+/// Edge matrix [p1 - p0, p2 - p0] (columns) of a triangle.
+HFDEM_HD inline void edge_matrix(const real x[3], const real y[3], real d[4]) {
+  d[0] = x[1] - x[0];
+  d[1] = x[2] - x[0];
+  d[2] = y[1] - y[0];
+  d[3] = y[2] - y[0];
+}
+
+/// Cauchy stress of eq 21 from the deformation gradient F = Ds Dm^-1 and the velocity gradient
+/// L = Dv Ds^-1: T = [E/(1+nu) E_d + E/((1+nu)(1-2nu)) E_s + 2 mu D] / sqrt|det F| + initial stress,
+/// with E = (F F^T - I)/2 split into its deviatoric (E_d) and spherical (E_s) parts. A rigid rotation
+/// gives F F^T = I and no stress. Returns det F (<= 0: inverted).
+HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], const real vy[3],
+                            const real dm_inv[4], const Material& mat, real s[3]) {
+  real ds[4], f[4];
+  edge_matrix(x, y, ds);
+  mul2(ds, dm_inv, f);
+  const real J = det2(f);
+  // E = (F F^T - I) / 2
+  const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
+  const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
+  const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
+  const real sph = 0.5 * (exx + eyy);
+  real sxx = mat.dev * (exx - sph) + mat.vol * sph;
+  real syy = mat.dev * (eyy - sph) + mat.vol * sph;
+  real sxy = mat.dev * exy;
+  if (mat.eta > 0 && J > 0) {
+    real dv[4], dsi[4], l[4];
+    dv[0] = vx[1] - vx[0];
+    dv[1] = vx[2] - vx[0];
+    dv[2] = vy[1] - vy[0];
+    dv[3] = vy[2] - vy[0];
+    inv2(ds, dsi);
+    mul2(dv, dsi, l);  // velocity gradient
+    sxx += 2 * mat.eta * l[0];
+    syy += 2 * mat.eta * l[3];
+    sxy += mat.eta * (l[1] + l[2]);
+  }
+  const real scale = 1 / sqrt(fabs(J));
+  s[0] = sxx * scale + mat.sxx0;
+  s[1] = syy * scale + mat.syy0;
+  s[2] = sxy * scale + mat.sxy0;
+  return J;
+}
+
+/// Nodal forces of eq 22: each edge carries T n L (outward normal n, current length L), half to each of
+/// its two corners, acting on the element's nodes with the opposite sign (internal force -int B^T T).
+HFDEM_HD inline void nodal_forces(const real x[3], const real y[3], const real s[3], real fx[3], real fy[3]) {
+  for (int m = 0; m < 3; ++m) fx[m] = fy[m] = 0;
+  for (int m = 0; m < 3; ++m) {
+    const int n = (m + 1) % 3;
+    const real nlx = y[n] - y[m], nly = -(x[n] - x[m]);  // outward normal times length (counter-clockwise)
+    const real tx = 0.5 * (s[0] * nlx + s[2] * nly), ty = 0.5 * (s[2] * nlx + s[1] * nly);
+    fx[m] -= tx;
+    fy[m] -= ty;
+    fx[n] -= tx;
+    fy[n] -= ty;
+  }
+}
+
+/// Triangles and their corner nodes (slot 3e+m). Positions stay FP64.
+struct TriangleView {
+  idx count = 0;
+  Span<real> x, y, vx, vy;       // 3 per triangle: current positions and velocities
+  Span<const real> dm_inv;       // 4 per triangle: inverse of the initial edge matrix
+  Span<const real> mass;         // 1 per triangle: lumped mass of each corner, rho A / 3 [kg/m]
+  Span<const idx> edge_joint;    // 3 per triangle: 2*joint + side of the joint on edge m, or -1
+  Span<const idx> bc;            // 1 per triangle: row in the boundary arrays, or -1
+};
+
+/// Boundary corners, by row (3 per boundary triangle): constraint mask (bit 0: x, bit 1: y), prescribed
+/// velocity, dead load (tractions, held in-situ stress), and the reaction the constraint exerts.
+struct BoundaryView {
+  Span<const std::int8_t> fix;   // 3 per row
+  Span<const real> velocity;     // 6 per row: vx, vy per corner
+  Span<const real> load;         // 6 per row: fx, fy per corner [N/m]
+  Span<real> reaction;           // 6 per row
+};
+
+/// Contact forces gathered by the triangles (contact.hpp): per triangle a row of 3 corner ranges of
+/// slots into the pair force buffer; empty when contact is off.
+struct ContactGather {
+  Span<const idx> tri_row, row_begin, slot;
+  Span<const real> force;
+};
+
+/// Pore pressure on the solid (coupling.hpp, eq 25-26): the triangle's total stress is its effective
+/// stress minus alpha times the mean pressure of its corners' pore nodes. Empty when uncoupled.
+struct PoreLoad {
+  Span<const real> pressure;
+  Span<const idx> tri_pore;
+  real alpha = 0;
+};
+
+HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
+  if (pl.pressure.size == 0) return;
+  const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
+                  pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
+  s[0] -= pl.alpha * p;
+  s[1] -= pl.alpha * p;
+}
+
+/// One explicit step of every triangle: forces from eq 21-22, the joint forces gathered from their
+/// per-joint buffer (8 per joint: side 0 node 0, node 1, side 1 node 0, node 1), external loads,
+/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners.
+template <class B>
+void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, ContactGather cg, PoreLoad pl,
+          Material mat, real gy, real mass_damping, real dt) {
+  forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
+    real x[3], y[3], vx[3], vy[3], s[3], fx[3], fy[3];
+    for (int m = 0; m < 3; ++m) {
+      x[m] = t.x[3 * e + m];
+      y[m] = t.y[3 * e + m];
+      vx[m] = t.vx[3 * e + m];
+      vy[m] = t.vy[3 * e + m];
+    }
+    real dmi[4];
+    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+    stress(x, y, vx, vy, dmi, mat, s);
+    add_pore_pressure(pl, e, s);
+    nodal_forces(x, y, s, fx, fy);
+    for (int m = 0; m < 3; ++m) {
+      const idx a = t.edge_joint[3 * e + m];  // edge m: this corner is node 0 of the joint side
+      if (a >= 0) {
+        fx[m] += joint_force[4 * a + 0];
+        fy[m] += joint_force[4 * a + 1];
+      }
+      const idx b = t.edge_joint[3 * e + (m + 2) % 3];  // edge m-1: node 1
+      if (b >= 0) {
+        fx[m] += joint_force[4 * b + 2];
+        fy[m] += joint_force[4 * b + 3];
+      }
+    }
+    if (cg.tri_row.size > 0) {
+      const idx row = cg.tri_row[e];
+      if (row >= 0)
+        for (int m = 0; m < 3; ++m)
+          for (idx k = cg.row_begin[3 * row + m]; k < cg.row_begin[3 * row + m + 1]; ++k) {
+            fx[m] += cg.force[cg.slot[k]];
+            fy[m] += cg.force[cg.slot[k] + 1];
+          }
+    }
+    const real mass = t.mass[e];
+    const idx r = t.bc[e];
+    for (int m = 0; m < 3; ++m) {
+      real gx_m = fx[m];
+      real gy_m = fy[m] + mass * gy;
+      std::int8_t fix = 0;
+      if (r >= 0) {
+        const idx k = 3 * r + m;
+        gx_m += bv.load[2 * k];
+        gy_m += bv.load[2 * k + 1];
+        fix = bv.fix[k];
+        bv.reaction[2 * k] = (fix & 1) ? -gx_m : 0.0;  // what the constraint exerts (no damping force)
+        bv.reaction[2 * k + 1] = (fix & 2) ? -gy_m : 0.0;
+      }
+      gx_m -= mass_damping * mass * vx[m];
+      gy_m -= mass_damping * mass * vy[m];
+      const real nvx = (fix & 1) ? bv.velocity[2 * (3 * r + m)] : vx[m] + dt * gx_m / mass;
+      const real nvy = (fix & 2) ? bv.velocity[2 * (3 * r + m) + 1] : vy[m] + dt * gy_m / mass;
+      t.vx[3 * e + m] = nvx;
+      t.vy[3 * e + m] = nvy;
+      t.x[3 * e + m] = x[m] + dt * nvx;
+      t.y[3 * e + m] = y[m] + dt * nvy;
+    }
+  });
+}
+
+/// Largest distance of a corner from its position at the last contact search [m].
+template <class B>
+real max_moved(B b, Span<const real> x, Span<const real> y, Span<const real> xb, Span<const real> yb) {
+  return reduce_max(b, x.size, 0.0, HFDEM_LAMBDA(idx c) {
+    const real dx = x[c] - xb[c], dy = y[c] - yb[c];
+    return sqrt(dx * dx + dy * dy);
+  });
+}
+
+/// Total stress of triangle e at its current corners: eq 21 (with the in-situ part) less alpha p (eq 25).
+HFDEM_HD inline void total_stress(const TriangleView& t, const Material& mat, const PoreLoad& pl, idx e, real s[3]) {
+  real x[3], y[3], vx[3], vy[3], dmi[4];
+  for (int m = 0; m < 3; ++m) {
+    x[m] = t.x[3 * e + m];
+    y[m] = t.y[3 * e + m];
+    vx[m] = t.vx[3 * e + m];
+    vy[m] = t.vy[3 * e + m];
+  }
+  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+  stress(x, y, vx, vy, dmi, mat, s);
+  add_pore_pressure(pl, e, s);
+}
+
+/// Total stress of every triangle (3 per triangle: xx, yy, xy) for output.
+template <class B>
+void element_stress(B, TriangleView t, Material mat, PoreLoad pl, Span<real> out) {
+  forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
+    real s[3];
+    total_stress(t, mat, pl, e, s);
+    for (int k = 0; k < 3; ++k) out[3 * e + k] = s[k];
+  });
+}
+
+/// Deformation gradient F = Ds Dm^-1 of triangle e at its current corner positions.
+HFDEM_HD inline void deformation_gradient(const TriangleView& t, idx e, real f[4]) {
+  real x[3], y[3], ds[4], dmi[4];
+  for (int m = 0; m < 3; ++m) {
+    x[m] = t.x[3 * e + m];
+    y[m] = t.y[3 * e + m];
+  }
+  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+  edge_matrix(x, y, ds);
+  mul2(ds, dmi, f);
+}
+
+/// First triangle whose deformation gradient has det F <= 0 (inverted) or is not finite; -1 if none.
+template <class B>
+idx first_inverted(B b, TriangleView t) {
+  const real first = reduce_min(b, t.count, 1e300, HFDEM_LAMBDA(idx e) {
+    real f[4];
+    deformation_gradient(t, e, f);
+    const real J = det2(f);
+    return (is_finite(J) && J > 0) ? 1e300 : static_cast<real>(e);
+  });
+  return first < 1e299 ? static_cast<idx>(first) : -1;
+}
+
+/// Kinetic energy sum m v^2 / 2 [J/m].
+template <class B>
+real kinetic_energy(B b, TriangleView t) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real s = 0;
+    for (int m = 0; m < 3; ++m) s += t.vx[3 * e + m] * t.vx[3 * e + m] + t.vy[3 * e + m] * t.vy[3 * e + m];
+    return 0.5 * t.mass[e] * s;
+  });
+}
+
+/// Strain energy of the triangles, A0 (E:C:E)/2 with the elastic part of eq 21 (no initial stress) [J/m].
+template <class B>
+real strain_energy(B b, TriangleView t, Material mat) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real f[4];
+    deformation_gradient(t, e, f);
+    const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
+    const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
+    const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
+    const real sph = 0.5 * (exx + eyy);
+    const real dxx = exx - sph, dyy = eyy - sph;
+    const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
+    const real area0 = 0.5 / (t.dm_inv[4 * e] * t.dm_inv[4 * e + 3] - t.dm_inv[4 * e + 1] * t.dm_inv[4 * e + 2]);
+    return w * area0;
+  });
+}
+
+}  // namespace hfdem::mechanics
