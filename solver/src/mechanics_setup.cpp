@@ -31,17 +31,10 @@ real element_omega2(const real x[3], const real y[3], real lam, real G, real m) 
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<real, 6, 6>> es(K, Eigen::EigenvaluesOnly);
   return es.eigenvalues().maxCoeff();
 }
-}  // namespace
 
-MechanicsSetup make_mechanics_setup(const Model& m) {
-  const Params& p = m.params;
-  MechanicsSetup s;
-  const idx ne = m.n_triangles(), nj = m.n_joints(), nb = m.n_bedges();
-  const real E = p.young_modulus, nu = p.poisson_ratio, rho = p.rock_density;
-  const real Ep = mechanics::p_wave_modulus(E, nu);
-  const real G = E / (2 * (1 + nu)), lam = E * nu / ((1 + nu) * (1 - 2 * nu));
-  s.wave_speed = std::sqrt(Ep / rho);
-
+/// Corner positions, inverse edge matrices, lumped masses and areas; the largest element frequency^2.
+real set_elements(const Model& m, real rho, real lam, real G, MechanicsSetup& s) {
+  const idx ne = m.n_triangles();
   s.x0.resize(3 * ne);
   s.y0.resize(3 * ne);
   for (idx c = 0; c < 3 * ne; ++c) {
@@ -76,16 +69,18 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
     s.coord_scale = std::fmax(s.coord_scale, std::fmax(std::fabs(m.vx[v]), std::fabs(m.vy[v])));
   }
   s.extent = hi - lo;
+  return omega_e2;
+}
 
-  // In-situ stress: compressive magnitudes in the scene, tension positive here.
-  const real sxx0 = -p.in_situ_x, syy0 = -p.in_situ_y, sxy0 = -p.in_situ_xy;
-  s.gravity_y = p.physics.gravity ? -pore_flow::kGravity : 0.0;
-  s.mass_damping = p.mass_damping;
+real tan_deg(real deg) { return std::tan(deg * kPi / 180); }
 
-  // Joint materials: rock, each fracture path, each pre-existing fracture (broken, friction only).
+/// Joint materials (rock, each fracture path, each pre-existing fracture: broken, friction only) and the
+/// joints: corner slots, length, material; each triangle edge records its joint side.
+void set_joints(const Model& m, MechanicsSetup& s) {
+  const Params& p = m.params;
+  const idx ne = m.n_triangles(), nj = m.n_joints();
   const bool breakable = p.physics.fracturing;
   auto strength = [&](real v) { return breakable ? v : kUnbreakable; };
-  auto tan_deg = [](real deg) { return std::tan(deg * kPi / 180); };
   s.materials.push_back({strength(p.tensile_strength), strength(p.cohesion), tan_deg(p.friction_angle),
                          p.fracture_energy_I, p.fracture_energy_II});
   const idx npath = static_cast<idx>(m.path_tensile.size());
@@ -96,7 +91,6 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
     s.materials.push_back({0, 0, tan_deg(m.frac_friction[f]), 1, 1});
   if (s.materials.size() > 127) throw Error("model: more than 126 fracture paths and fractures together");
 
-  // Joints: corner slots, length, material; each triangle edge records its joint side.
   s.edge_joint.assign(3 * ne, -1);
   s.j_corner.resize(4 * nj);
   s.j_length0.resize(nj);
@@ -104,7 +98,6 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   s.j_break_time.assign(nj, -1.0);
   s.j_material.assign(nj, 0);
   s.j_mode.assign(nj, joints::kIntact);
-  real omega_j2 = 0;
   for (idx j = 0; j < nj; ++j) {
     for (int side = 0; side < 2; ++side) {
       const idx e = m.joint_tri[2 * j + side], k = m.joint_edge[2 * j + side];
@@ -123,36 +116,46 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
       s.j_break_time[j] = 0;
     }
   }
-  {
-    // Joint springs kn L0 / 2 per end (kn = penalty E / L0) join corner pairs; every corner sits on two
-    // edges. Gershgorin on M^-1/2 K M^-1/2: row sums k (1/m_i + 1/sqrt(m_i m_j)).
-    const real k_end = 0.5 * p.joint_penalty * E;
-    std::vector<real> row(3 * ne, 0.0);
-    for (idx j = 0; j < nj; ++j) {
-      const real ma = s.mass[m.joint_tri[2 * j]], mb = s.mass[m.joint_tri[2 * j + 1]];
-      for (int end = 0; end < 2; ++end) {
-        const idx a = s.j_corner[4 * j + end], b = s.j_corner[4 * j + 3 - end];
-        row[a] += k_end * (1 / ma + 1 / std::sqrt(ma * mb));
-        row[b] += k_end * (1 / mb + 1 / std::sqrt(ma * mb));
-      }
+}
+
+/// Largest joint (and free-surface contact) frequency^2: springs kn L0 / 2 per end (kn = penalty E / L0)
+/// join corner pairs; every corner sits on two edges. Gershgorin on M^-1/2 K M^-1/2: row sums
+/// k (1/m_i + 1/sqrt(m_i m_j)).
+real joint_omega2(const Model& m, const MechanicsSetup& s) {
+  const Params& p = m.params;
+  const real k_end = 0.5 * p.joint_penalty * p.young_modulus;
+  std::vector<real> row(3 * static_cast<std::size_t>(m.n_triangles()), 0.0);
+  for (idx j = 0; j < m.n_joints(); ++j) {
+    const real ma = s.mass[m.joint_tri[2 * j]], mb = s.mass[m.joint_tri[2 * j + 1]];
+    for (int end = 0; end < 2; ++end) {
+      const idx a = s.j_corner[4 * j + end], b = s.j_corner[4 * j + 3 - end];
+      row[a] += k_end * (1 / ma + 1 / std::sqrt(ma * mb));
+      row[b] += k_end * (1 / mb + 1 / std::sqrt(ma * mb));
     }
-    // Contact (contact.hpp) adds springs of the same stiffness; a free-surface corner has at most one
-    // joint, and is given two contact springs here (crack faces keep their joint's spring).
-    if (p.physics.contact)
-      for (idx b = 0; b < nb; ++b) {
-        const idx e = m.bedge_tri[b], k = m.bedge_edge[b];
-        for (idx c : {3 * e + k, 3 * e + (k + 1) % 3}) row[c] += 2 * k_end * 2 / s.mass[e];
-      }
-    for (real r : row) omega_j2 = std::fmax(omega_j2, r);
   }
-  // A softening branch needs G > f^2 / (2 kn): else the joint would break before it reached its strength.
+  // Contact (contact.hpp) adds springs of the same stiffness; a free-surface corner has at most one
+  // joint, and is given two contact springs here (crack faces keep their joint's spring).
+  if (p.physics.contact)
+    for (idx b = 0; b < m.n_bedges(); ++b) {
+      const idx e = m.bedge_tri[b], k = m.bedge_edge[b];
+      for (idx c : {3 * e + k, 3 * e + (k + 1) % 3}) row[c] += 2 * k_end * 2 / s.mass[e];
+    }
+  real omega_j2 = 0;
+  for (real r : row) omega_j2 = std::fmax(omega_j2, r);
+  return omega_j2;
+}
+
+/// A softening branch needs G > f^2 / (2 kn): else the joint would break before it reached its strength.
+void check_softening(const Model& m, const MechanicsSetup& s) {
+  const Params& p = m.params;
+  if (!p.physics.fracturing) return;
   for (std::size_t i = 0; i < s.materials.size(); ++i) {
     const auto& mt = s.materials[i];
-    if (!breakable || mt.tensile == 0) continue;
+    if (mt.tensile == 0) continue;
     real lmax = 0;
-    for (idx j = 0; j < nj; ++j)
+    for (idx j = 0; j < m.n_joints(); ++j)
       if (s.j_material[j] == static_cast<std::int8_t>(i)) lmax = std::fmax(lmax, s.j_length0[j]);
-    const real kn = p.joint_penalty * E / std::fmax(lmax, 1e-300);
+    const real kn = p.joint_penalty * p.young_modulus / std::fmax(lmax, 1e-300);
     const std::string who = i == 0 ? "rock" : "fracture_path[" + std::to_string(i - 1) + "]";
     if (lmax > 0 && 2 * mt.g1 * kn <= mt.tensile * mt.tensile)
       throw Error(who + ": fracture_energy_I " + std::to_string(mt.g1) + " J/m^2 is below tensile_strength^2 / (2 kn) = " +
@@ -161,10 +164,14 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
       throw Error(who + ": fracture_energy_II " + std::to_string(mt.g2) + " J/m^2 is below cohesion^2 / (2 kn) = " +
                   std::to_string(mt.cohesion * mt.cohesion / (2 * kn)) + ": raise it or mechanics.joint_penalty");
   }
+}
 
-  // Constraints act on boundary vertices: every corner at a vertex of a constrained edge takes the union
-  // of the constraints of its edges (its own triangle need not have an edge there). Loads act on edges.
-  const idx nv = m.n_vertices();
+/// Boundary rows: one per triangle with a constrained corner or a loaded edge. Constraints act on boundary
+/// vertices: every corner at a vertex of a constrained edge takes the union of the constraints of its
+/// edges (its own triangle need not have an edge there). Loads act on edges: the scene's traction plus the
+/// in-situ stress (tension positive) on the outside of every boundary edge.
+void set_boundary(const Model& m, real sxx0, real syy0, real sxy0, MechanicsSetup& s) {
+  const idx ne = m.n_triangles(), nb = m.n_bedges(), nv = m.n_vertices();
   std::vector<std::int8_t> vfix(nv, 0);
   std::vector<real> vvel(2 * static_cast<std::size_t>(nv), 0.0);
   std::vector<idx> ventry(nv, -1);
@@ -179,8 +186,6 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
       if (ventry[v] < 0) ventry[v] = m.bedge_bc[b];
     }
   }
-  // Boundary rows: one per triangle with a constrained corner or a loaded edge (in-situ stress is held on
-  // every boundary edge).
   const bool in_situ = sxx0 != 0 || syy0 != 0 || sxy0 != 0;
   s.bc.assign(ne, -1);
   auto row_of = [&](idx e) {
@@ -209,7 +214,6 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
     const idx r = row_of(e);
     const idx c0 = 3 * e + k, c1 = 3 * e + (k + 1) % 3;
     const real nlx = s.y0[c1] - s.y0[c0], nly = -(s.x0[c1] - s.x0[c0]);  // outward normal times length
-    // Dead load: the scene's traction plus the in-situ stress acting on the outside of the edge.
     const real fx = 0.5 * (m.bedge_traction[2 * b] * std::hypot(nlx, nly) + sxx0 * nlx + sxy0 * nly);
     const real fy = 0.5 * (m.bedge_traction[2 * b + 1] * std::hypot(nlx, nly) + sxy0 * nlx + syy0 * nly);
     for (idx c : {c0, c1}) {
@@ -218,6 +222,26 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
       s.b_load[2 * slot + 1] += fy;
     }
   }
+}
+}  // namespace
+
+MechanicsSetup make_mechanics_setup(const Model& m) {
+  const Params& p = m.params;
+  MechanicsSetup s;
+  const real E = p.young_modulus, nu = p.poisson_ratio, rho = p.rock_density;
+  const real Ep = mechanics::p_wave_modulus(E, nu);
+  const real G = E / (2 * (1 + nu)), lam = E * nu / ((1 + nu) * (1 - 2 * nu));
+  s.wave_speed = std::sqrt(Ep / rho);
+  const real omega_e2 = set_elements(m, rho, lam, G, s);
+
+  // In-situ stress: compressive magnitudes in the scene, tension positive here.
+  const real sxx0 = -p.in_situ_x, syy0 = -p.in_situ_y, sxy0 = -p.in_situ_xy;
+  s.gravity_y = p.physics.gravity ? -pore_flow::kGravity : 0.0;
+  s.mass_damping = p.mass_damping;
+  set_joints(m, s);
+  const real omega_j2 = joint_omega2(m, s);
+  check_softening(m, s);
+  set_boundary(m, sxx0, syy0, sxy0, s);
 
   // Stable step: Weyl's bound on the largest frequency of elements plus joints, then the damped
   // central-difference limit 2/omega (sqrt(1 + xi^2) - xi).

@@ -280,8 +280,8 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   }
   for (auto& md : mods) md->sync();
   const real dt = choose_step(mods, p, rep);
-  if (!o.quiet) announce(mods, rep, p);
   ResultsWriter out(o.results_path, o.model_path, o.restart_path);
+  if (!o.quiet) announce(mods, rep, p);
   Run<B> r{b, m, o, mods, out, rep};
   r.dt = dt;
   r.local = local;
