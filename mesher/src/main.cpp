@@ -63,6 +63,16 @@ int main(int argc, char** argv) {
     s.fracture_size = std::fmin(s.fracture_size, s.mesh_size);
     const mesher::Pslg g = mesher::build_pslg(s);
     for (const auto& w : g.warnings) std::fprintf(stderr, "hfdem-mesh: warning: %s: %s\n", scene_path.c_str(), w.c_str());
+    const double estimate = mesher::estimate_triangles(g, s.mesh_size, s.fracture_size);
+    if (estimate > s.max_triangles) {
+      char msg[400];
+      std::snprintf(msg, sizeof msg,
+                    "%s: mesh.size: size %.3g m (fracture_size %.3g m) makes about %.3g triangles, above "
+                    "mesh.max_triangles = %.3g (about %.3g GB to mesh): coarsen the mesh or raise mesh.max_triangles",
+                    scene_path.c_str(), s.mesh_size, s.fracture_size, estimate, s.max_triangles,
+                    estimate * mesher::kMeshBytesPerTriangle / 1e9);
+      throw Error(msg);
+    }
     const mesher::TriMesh tm = mesher::mesh_pslg(g, s.mesh_size, s.fracture_size);
     const Model m = mesher::build_model(s, tm);
     write_model(out, m);

@@ -25,6 +25,17 @@ struct GmshSession {
 
 TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size);
 
+double estimate_triangles(const Pslg& g, double size, double fracture_size) {
+  double area2 = 0, length = 0;
+  for (const auto& e : g.boundary)
+    area2 += g.points[e.a].x * g.points[e.b].y - g.points[e.b].x * g.points[e.a].y;  // shoelace
+  for (const auto& e : g.edges) length += std::hypot(g.points[e.b].x - g.points[e.a].x, g.points[e.b].y - g.points[e.a].y);
+  const double per_area = 4 / std::sqrt(3.0);  // triangles per size^2 of area
+  double n = per_area * 0.5 * std::fabs(area2) / (size * size);
+  if (fracture_size < size) n += per_area * 10 * length / fracture_size;
+  return n;
+}
+
 TriMesh mesh_pslg(const Pslg& g, double size, double fracture_size) {
   try {
     return mesh_gmsh(g, size, fracture_size);

@@ -19,4 +19,11 @@ struct TriMesh {
 /// Meshes the PSLG with target size `size` and `fracture_size` along fractures and paths.
 TriMesh mesh_pslg(const Pslg& g, double size, double fracture_size);
 
+/// Triangles gmsh will make, estimated before meshing: 2.31 A / size^2 for equilateral triangles of the
+/// target size, plus the graded band around fractures and paths (size fracture_size within fracture_size
+/// of them, growing to size at 4 size): about 10 L / fracture_size more per length L.
+double estimate_triangles(const Pslg& g, double size, double fracture_size);
+/// Peak memory of hfdem-mesh per triangle (gmsh, topology, model), measured (docs/robustness.md).
+constexpr double kMeshBytesPerTriangle = 1000;
+
 }  // namespace hfdem::mesher

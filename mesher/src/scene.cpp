@@ -253,6 +253,7 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     if (!root.has("mesh") || !t.has("size")) t.fail("size", "is required");
     s.mesh_size = t.positive("size", 0);
     s.fracture_size = t.positive("fracture_size", s.mesh_size);
+    s.max_triangles = t.positive("max_triangles", s.max_triangles);
     t.finish();
   }
   {
@@ -300,6 +301,8 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     Table t(sub_table(root, "time"), "time", file);
     p.t_end = t.positive("end", p.t_end);
     p.output_interval = t.positive("output_interval", p.t_end / 10);
+    p.max_outputs = t.positive("max_outputs", p.max_outputs);
+    if (p.max_outputs < 1) t.fail("max_outputs", "must be >= 1");
     p.steady = t.boolean("steady", false);
     p.steady_tolerance = t.positive("steady_tolerance", p.steady_tolerance);
     p.dt_safety = t.in_range("dt_safety", p.dt_safety, 0, 1, true, false);

@@ -47,6 +47,7 @@ struct Scene {
   std::vector<Point> domain;  // counter-clockwise polygon
   bool is_rectangle = false;
   double mesh_size = 0, fracture_size = 0;
+  double max_triangles = 1e7;  // mesh.max_triangles: larger meshes are refused before meshing
   Params params;
   std::vector<FractureSpec> fractures;
   std::vector<PathSpec> paths;

@@ -31,6 +31,7 @@ struct Params {
   double initial_pore_pressure = 0;
   double permeability_beta = 0, permeability_modulus = 0;  // eq 27 (off at beta = 0): beta, H [Pa]
   double t_end = 1, output_interval = 0.1;
+  double max_outputs = 10000;  // refuse a run that would write more outputs (time.max_outputs)
   bool steady = false;
   double steady_tolerance = 1e-6;  // largest |dp/dt| / pressure scale [1/s]
   double dt_safety = 0.9;          // fraction of each module's critical step

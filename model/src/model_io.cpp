@@ -51,6 +51,7 @@ void for_each_param(P& p, F f) {
   f("permeability_modulus", p.permeability_modulus);
   f("end", p.t_end);
   f("output_interval", p.output_interval);
+  f("max_outputs", p.max_outputs);
   f("steady_tolerance", p.steady_tolerance);
   f("dt_safety", p.dt_safety);
   f("damping", p.damping);
@@ -90,7 +91,11 @@ void write_params(hid_t g, const Params& p) {
 Params read_params(hid_t g, const std::string& f) {
   Params p;
   for_each_switch(p, [&](const char* k, bool& v) { v = h5::get_int(g, k, f) != 0; });
-  for_each_param(p, [&](const char* k, double& v) { v = h5::get_double(g, k, f); });
+  for_each_param(p, [&](const char* k, double& v) {
+    // max_outputs came after schema 3's first models: those keep the default.
+    if (std::string(k) == "max_outputs" && !h5::has_attr(g, k)) return;
+    v = h5::get_double(g, k, f);
+  });
   auto kind = h5::read<std::int8_t>(g, "pore_bc_kind", f);
   auto val = h5::read<double>(g, "pore_bc_value", f);
   if (kind.size() != kSides || val.size() != kSides) throw Error(f + ": parameters/pore_bc_* must have 4 entries");
@@ -254,6 +259,7 @@ void check_params(const Params& p, const std::string& f) {
   need(p.biot_modulus >= 0, "biot_modulus", p.biot_modulus, ">= 0 (0: from eq 11)");
   need(p.t_end > 0, "end", p.t_end, "> 0");
   need(p.output_interval > 0, "output_interval", p.output_interval, "> 0");
+  need(p.max_outputs >= 1, "max_outputs", p.max_outputs, ">= 1");
   need(p.steady_tolerance > 0, "steady_tolerance", p.steady_tolerance, "> 0");
   need(p.dt_safety > 0 && p.dt_safety <= 1, "dt_safety", p.dt_safety, "in (0, 1]");
   need(p.rock_density > 0, "rock_density", p.rock_density, "> 0");

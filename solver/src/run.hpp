@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+
+#include <sys/statvfs.h>
 
 #include "backend/array.hpp"
 #include "error.hpp"
@@ -259,6 +262,42 @@ void announce(const Modules<B>& mods, const RunReport& rep, const Params& p) {
     if (!md->describe().empty()) std::fprintf(stderr, "hfdem-solve: %s\n", md->describe().c_str());
 }
 
+/// Refuses, before any work, a run that would write more than time.max_outputs outputs or more bytes than
+/// the results' file system has free; one output's bytes are measured from the modules' fields.
+template <class B>
+void check_output_budget(Modules<B>& mods, const Model& m, const RunOptions& o, bool direct) {
+  const Params& p = m.params;
+  const std::string& who = o.model_path.empty() ? o.restart_path : o.model_path;
+  const double t0 = o.restart_path.empty() ? 0 : o.restart_time;
+  const double count = direct ? 2 : std::ceil((p.t_end - t0) / p.output_interval - 1e-9) + (o.restart_path.empty() ? 1 : 0);
+  char msg[480];
+  if (count > p.max_outputs) {
+    std::snprintf(msg, sizeof msg,
+                  "%s: time.output_interval: %.3g s up to time.end = %.3g s makes %.3g outputs, above "
+                  "time.max_outputs = %.3g: raise time.output_interval or time.max_outputs",
+                  who.c_str(), p.output_interval, p.t_end, count, p.max_outputs);
+    throw Error(msg);
+  }
+  Fields f;
+  for (auto& md : mods) md->write(f);  // transfer: one output's fields, to size them
+  double bytes = 4096;                 // group and attributes
+  for (const auto& [name, v] : f)
+    if (o.fields.empty() || std::find(o.fields.begin(), o.fields.end(), name) != o.fields.end())
+      bytes += 8.0 * v.size() + 512;
+  std::filesystem::path dir = std::filesystem::path(o.results_path).parent_path();
+  if (dir.empty()) dir = ".";
+  struct statvfs fs {};
+  if (statvfs(dir.c_str(), &fs) != 0) return;  // no such folder: the results writer says so
+  const double free_bytes = double(fs.f_bavail) * double(fs.f_frsize);
+  if (count * bytes > free_bytes) {
+    std::snprintf(msg, sizeof msg,
+                  "%s: time.output_interval: %.3g outputs of %.3g MB would take %.3g GB, more than the %.3g GB free "
+                  "in %s: raise time.output_interval or write fewer fields (--fields)",
+                  who.c_str(), count, bytes / 1e6, count * bytes / 1e9, free_bytes / 1e9, dir.c_str());
+    throw Error(msg);
+  }
+}
+
 /// One run of hfdem-solve: the modules the scene switches on, from the model or a restart, to the end.
 template <class B>
 RunReport run(B b, const Model& m, const RunOptions& o) {
@@ -280,6 +319,7 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   }
   for (auto& md : mods) md->sync();
   const real dt = choose_step(mods, p, rep);
+  check_output_budget(mods, m, o, direct);
   ResultsWriter out(o.results_path, o.model_path, o.restart_path);
   if (!o.quiet) announce(mods, rep, p);
   Run<B> r{b, m, o, mods, out, rep};

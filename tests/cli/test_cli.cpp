@@ -209,6 +209,27 @@ TEST_F(Cli, MeshUnknownOption) {
   EXPECT_FALSE(fs::exists(path("model.h5")));
 }
 
+TEST_F(Cli, MeshRefusesTooManyTrianglesBeforeMeshingAndTheKeyRaisesTheCap) {
+  auto scene = [](const std::string& mesh) {
+    std::string s = kScene;
+    return s.replace(s.find("size = 0.5"), 10, mesh);
+  };
+  // About 9e10 triangles: refused at once with the estimate (gmsh is never started).
+  write("huge.toml", scene("size = 1e-5"));
+  Outcome r = run("hfdem-mesh", "huge.toml -o model.h5");
+  expect_one_line_failure(r, "hfdem-mesh", "huge.toml: mesh.size:");
+  EXPECT_THAT(r.err, HasSubstr("mesh.max_triangles = 1e+07"));
+  EXPECT_THAT(r.err, HasSubstr("9.2"));  // the estimate, 9.2e10
+  EXPECT_FALSE(fs::exists(path("model.h5")));
+  // About 3700 triangles at 0.05 m: above a cap of 1000, below one of 1e4.
+  write("capped.toml", scene("size = 0.05\nmax_triangles = 1000"));
+  r = run("hfdem-mesh", "capped.toml -o model.h5");
+  expect_one_line_failure(r, "hfdem-mesh", "mesh.max_triangles = 1e+03");
+  write("raised.toml", scene("size = 0.05\nmax_triangles = 1e4"));
+  r = run("hfdem-mesh", "raised.toml -o model.h5 --quiet");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
 // ---- hfdem-solve ------------------------------------------------------------------------------
 
 TEST_F(Cli, SolveMissingModel) {
@@ -237,6 +258,48 @@ TEST_F(Cli, SolveUnwritableOutputIsOneLine) {
   make_model();
   const Outcome r = run("hfdem-solve", "model.h5 -o no_such_dir/results.h5");
   expect_one_line_failure(r, "hfdem-solve", "no_such_dir/results.h5");
+}
+
+TEST_F(Cli, SolveRefusesMoreOutputsThanMaxOutputsBeforeAnyWork) {
+  auto scene = [](const std::string& time) {
+    std::string s = kScene;
+    return s.replace(s.find("[time]"), std::string::npos, "[time]\n" + time);
+  };
+  // 1e-12 s between outputs up to 5 s: 5e12 outputs, refused with no results file.
+  write("many.toml", scene("end = 5.0\noutput_interval = 1e-12\n"));
+  ASSERT_EQ(run("hfdem-mesh", "many.toml -o many.h5 --quiet").rc, 0);
+  Outcome r = run("hfdem-solve", "many.h5 -o results.h5");
+  expect_one_line_failure(r, "hfdem-solve", "many.h5: time.output_interval:");
+  EXPECT_THAT(r.err, HasSubstr("time.max_outputs = 1e+04"));
+  EXPECT_FALSE(fs::exists(path("results.h5")));
+  // 11 outputs: above a cap of 5, within one of 11.
+  write("capped.toml", scene("end = 5.0\noutput_interval = 0.5\nmax_outputs = 5\n"));
+  ASSERT_EQ(run("hfdem-mesh", "capped.toml -o capped.h5 --quiet").rc, 0);
+  r = run("hfdem-solve", "capped.h5 -o results.h5");
+  expect_one_line_failure(r, "hfdem-solve", "makes 11 outputs");
+  write("raised.toml", scene("end = 5.0\noutput_interval = 0.5\nmax_outputs = 11\n"));
+  ASSERT_EQ(run("hfdem-mesh", "raised.toml -o raised.h5 --quiet").rc, 0);
+  r = run("hfdem-solve", "raised.h5 -o results.h5 --quiet");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
+// Needs a small file system: a 1 MB tmpfs, mounted where the test may (root); skipped elsewhere.
+TEST_F(Cli, SolveRefusesOutputsThatWouldNotFitOnTheDisk) {
+  const fs::path small = path("small");
+  fs::create_directory(small);
+  if (std::system(("mount -t tmpfs -o size=1M tmpfs " + q(small.string()) + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here";
+  std::string s = kScene;
+  s.replace(s.find("[time]"), std::string::npos, "[time]\nend = 5.0\noutput_interval = 0.05\n");
+  s.replace(s.find("size = 0.5"), 10, "size = 0.02");
+  write("disk.toml", s);
+  const bool meshed = run("hfdem-mesh", "disk.toml -o disk.h5 --quiet").rc == 0;
+  const Outcome r = run("hfdem-solve", "disk.h5 -o small/results.h5");
+  const bool left = fs::exists(small / "results.h5") || fs::exists(small / "results.h5.tmp");
+  std::system(("umount " + q(small.string())).c_str());
+  ASSERT_TRUE(meshed);
+  expect_one_line_failure(r, "hfdem-solve", "GB free in small");
+  EXPECT_FALSE(left);
 }
 
 TEST_F(Cli, SolveVersionNamesCpuBackend) {
