@@ -4,4 +4,5 @@ target_link_libraries(test_cli PRIVATE GTest::gmock)
 add_dependencies(test_cli hfdem-mesh hfdem-solve hfdem-post)
 
 hfdem_test(test_signals smoke test_signals.cpp)
+target_link_libraries(test_signals PRIVATE hfdem_model)
 add_dependencies(test_signals hfdem-mesh hfdem-solve hfdem-post)
