@@ -317,7 +317,11 @@ Scene parse_scene(const std::string& text, const std::string& file) {
   {
     Table t(sub_table(root, "mechanics"), "mechanics", file);
     p.damping = t.non_negative("damping", -1);
-    p.mass_damping = t.non_negative("mass_damping", 0);
+    p.mass_damping = t.non_negative("mass_damping", -1);
+    const std::string regime = t.string("regime", "quasi-static");
+    if (regime != "quasi-static" && regime != "dynamic")
+      t.fail("regime", "expected \"quasi-static\" or \"dynamic\" (got \"" + regime + "\")");
+    p.quasi_static = regime == "quasi-static";
     p.joint_penalty = t.positive("joint_penalty", p.joint_penalty);
     p.physics.contact = t.boolean("contact", true);
     t.finish();

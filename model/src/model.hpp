@@ -32,13 +32,14 @@ struct Params {
   double permeability_beta = 0, permeability_modulus = 0;  // eq 27 (off at beta = 0): beta, H [Pa]
   double t_end = 1, output_interval = 0.1;
   double max_outputs = 10000;  // refuse a run that would write more outputs (time.max_outputs)
+  bool quasi_static = true;  // mechanics.regime: quasi-static (adaptive low-mode damping) or dynamic
   bool steady = false;
   double steady_tolerance = 1e-6;  // largest |dp/dt| / pressure scale [1/s]
   double dt_safety = 0.9;          // fraction of each module's critical step
   bool fracture_implicit = false;  // [time] fracture_flow = "implicit": backward Euler (coupled runs)
   // Mechanics (docs/scene.md [mechanics], [in_situ_stress]).
   double damping = -1;             // viscous damping mu of eq 21 [Pa s]; -1: half of critical (docs/numerics.md)
-  double mass_damping = 0;         // nodal damping force -c m v [1/s]
+  double mass_damping = -1;        // nodal damping force -c m v [1/s]; -1: adaptive (quasi-static) or 0 (dynamic)
   double joint_penalty = 10;       // joint stiffness kn = kt = joint_penalty * E / L0
   double in_situ_x = 0, in_situ_y = 0, in_situ_xy = 0;  // compressive magnitudes [Pa]
   std::array<PoreBc, kSides> pore_bc{};

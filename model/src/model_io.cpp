@@ -73,6 +73,7 @@ void for_each_switch(P& p, F f) {
   f("contact", p.physics.contact);
   f("steady", p.steady);
   f("fracture_implicit", p.fracture_implicit);
+  f("quasi_static", p.quasi_static);
 }
 
 void write_params(hid_t g, const Params& p) {
@@ -90,7 +91,11 @@ void write_params(hid_t g, const Params& p) {
 
 Params read_params(hid_t g, const std::string& f) {
   Params p;
-  for_each_switch(p, [&](const char* k, bool& v) { v = h5::get_int(g, k, f) != 0; });
+  for_each_switch(p, [&](const char* k, bool& v) {
+    // quasi_static came after schema 3's first models: those keep the default (their mass_damping is set).
+    if (std::string(k) == "quasi_static" && !h5::has_attr(g, k)) return;
+    v = h5::get_int(g, k, f) != 0;
+  });
   for_each_param(p, [&](const char* k, double& v) {
     // max_outputs came after schema 3's first models: those keep the default.
     if (std::string(k) == "max_outputs" && !h5::has_attr(g, k)) return;
@@ -266,7 +271,7 @@ void check_params(const Params& p, const std::string& f) {
   need(p.young_modulus > 0, "young_modulus", p.young_modulus, "> 0");
   need(p.poisson_ratio > -1 && p.poisson_ratio < 0.5, "poisson_ratio", p.poisson_ratio, "in (-1, 0.5)");
   need(p.damping >= 0 || p.damping == -1, "damping", p.damping, ">= 0 (-1: default)");
-  need(p.mass_damping >= 0, "mass_damping", p.mass_damping, ">= 0");
+  need(p.mass_damping >= 0 || p.mass_damping == -1, "mass_damping", p.mass_damping, ">= 0 (-1: default)");
   need(p.joint_penalty > 0, "joint_penalty", p.joint_penalty, "> 0");
   need(p.permeability_beta >= 0, "permeability_beta", p.permeability_beta, ">= 0");
   need(p.permeability_beta == 0 || p.permeability_modulus > 0, "permeability_modulus", p.permeability_modulus,

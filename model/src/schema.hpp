@@ -48,4 +48,7 @@ constexpr const char* kJointWork = "joint_work";          // per joint: traction
 constexpr const char* kAperture = "aperture";            // per fracture segment, coupled runs [m]
 constexpr const char* kFractureFluid = "fracture_fluid";  // per fracture node, coupled runs: fluid held [m^2]
 constexpr const char* kBoundaryForce = "boundary_force";  // 2 per mechanical [[boundary]] entry: reaction [N/m]
+// Quasi-static mechanics with adaptive damping: mass damping c [1/s], omega_1 estimate [1/s],
+// unbalanced-force ratio, kinetic / strain energy (4 values; -1 or NaN where not measured yet).
+constexpr const char* kQuasiStatic = "quasi_static_state";
 }  // namespace hfdem::schema

@@ -12,6 +12,8 @@ namespace hfdem {
 namespace {
 constexpr real kPi = 3.14159265358979323846;
 constexpr real kUnbreakable = 1e300;  // strength of joints when fracturing is off
+constexpr real kLowModeDampingRatio = 0.5;  // xi_1 of the adaptive quasi-static damping
+constexpr real kLowModeCap = 0.1;           // omega_1 estimates above this fraction of omega_max are capped
 
 /// Largest eigenvalue of the lumped-mass stiffness of one plane-strain CST, K_e / m [1/s^2].
 real element_omega2(const real x[3], const real y[3], real lam, real G, real m) {
@@ -237,7 +239,10 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   // In-situ stress: compressive magnitudes in the scene, tension positive here.
   const real sxx0 = -p.in_situ_x, syy0 = -p.in_situ_y, sxy0 = -p.in_situ_xy;
   s.gravity_y = p.physics.gravity ? -pore_flow::kGravity : 0.0;
-  s.mass_damping = p.mass_damping;
+  // Quasi-static without a scene mass_damping: adaptive low-mode damping (docs/numerics.md), c starts from
+  // the fundamental of a fixed-free bar as long as the domain; dynamic: the scene's c, else none.
+  s.adaptive_damping = p.quasi_static && p.mass_damping < 0;
+  s.mass_damping = p.mass_damping >= 0 ? p.mass_damping : 0.0;
   set_joints(m, s);
   const real omega_j2 = joint_omega2(m, s);
   check_softening(m, s);
@@ -257,7 +262,14 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   const real p_eff = p.physics.pore_flow ? p.biot_coefficient * p.initial_pore_pressure : 0.0;
   s.material = {E / (1 + nu), E / ((1 + nu) * (1 - 2 * nu)), eta, sxx0 + p_eff, syy0 + p_eff, sxy0};
   s.loading = {sxx0, syy0, sxy0, p.joint_penalty, E, eta / G};
-  const real xi = 0.5 * (eta / G) * omega + (omega > 0 ? 0.5 * p.mass_damping / omega : 0.0);
+  if (s.adaptive_damping) {
+    s.damping_ratio = kLowModeDampingRatio;
+    s.omega_cap = kLowModeCap * omega;
+    s.mass_damping = 2 * s.damping_ratio * std::fmin(kPi * s.wave_speed / (2 * s.extent), s.omega_cap);
+  }
+  // The step allows for the largest mass damping the run may take (adaptive: 2 xi omega_cap).
+  const real c_max = s.adaptive_damping ? 2 * s.damping_ratio * s.omega_cap : s.mass_damping;
+  const real xi = 0.5 * (eta / G) * omega + (omega > 0 ? 0.5 * c_max / omega : 0.0);
   s.critical_dt = omega > 0 ? 2 / omega * (std::sqrt(1 + xi * xi) - xi) : INFINITY;
   s.contact = p.physics.contact;
   s.contact_params = {0.5 * p.joint_penalty * E, tan_deg(p.friction_angle)};

@@ -147,7 +147,10 @@ struct MechanicsSetup {
   mechanics::Material material;
   joints::Loading loading;
   real gravity_y = 0;              // body acceleration [m/s^2]
-  real mass_damping = 0;
+  real mass_damping = 0;           // c of -c m v [1/s]: the scene's, or the adaptive one's start value
+  bool adaptive_damping = false;   // quasi-static without mass_damping: c = 2 xi omega_1, re-estimated
+  real damping_ratio = 0;          // xi of the lowest mode (adaptive)
+  real omega_cap = 0;              // largest omega_1 estimate the adaptive damping takes [1/s]
   real wave_speed = 0;             // plane-strain P-wave speed [m/s]
   real omega_element = 0, omega_joint = 0;  // largest angular frequencies of elements and joints [1/s]
   real critical_dt = 0;            // 2/omega, reduced for damping
@@ -176,6 +179,8 @@ struct MechanicsState {
   Array<real, B> volume_rate;  // per triangle: the step's volume-change outflow per corner (pore substeps)
   Array<idx, B> j_end_fnode;  // 2 per joint: fracture node at each end when fracture flow is coupled, else -1
   Array<idx, B> j_segment;    // 1 per joint: the fracture segment on it when coupled, else -1
+  // Adaptive (quasi-static) damping: initial positions, and the velocities before a measured step.
+  Array<real, B> x_ref, y_ref, vx_before, vy_before;
   idx searched_broken = -1;  // broken joints at the last search
   long long searches = 0;
 
@@ -204,7 +209,13 @@ struct MechanicsState {
         j_mode("mechanics", s.j_mode),
         materials("mechanics", s.materials),
         area_prev("mechanics", s.area0),
-        volume_rate("mechanics", static_cast<idx>(s.area0.size())) {}
+        volume_rate("mechanics", static_cast<idx>(s.area0.size())) {
+    if (!s.adaptive_damping) return;
+    x_ref = Array<real, B>("mechanics", s.x0);
+    y_ref = Array<real, B>("mechanics", s.y0);
+    vx_before = Array<real, B>("mechanics", static_cast<idx>(s.x0.size()));
+    vy_before = Array<real, B>("mechanics", static_cast<idx>(s.x0.size()));
+  }
 
   mechanics::TriangleView triangles() {
     return {mass.size(), x.span(), y.span(), vx.span(), vy.span(), dm_inv.cspan(), mass.cspan(), edge_joint.cspan(),

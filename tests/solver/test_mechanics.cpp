@@ -296,7 +296,7 @@ TEST(MechanicsModule, PWaveArrivesAtThePlaneStrainSpeed) {
   const double c = std::sqrt(mechanics::p_wave_modulus(kE, kNu) / kRho);
   const double t_end = 0.7 * L / c;
   const std::string scene = mech_scene(
-      "[mechanics]\ndamping = 0.0\njoint_penalty = 100.0\n[[boundary]]\nside = \"left\"\nvelocity = [0.01, 0.0]\n"
+      "[mechanics]\nregime = \"dynamic\"\ndamping = 0.0\njoint_penalty = 100.0\n[[boundary]]\nside = \"left\"\nvelocity = [0.01, 0.0]\n"
       "[[boundary]]\nside = \"top\"\nfix_y = true\n[[boundary]]\nside = \"bottom\"\nfix_y = true\n"
       "[time]\nend = " + std::to_string(t_end) + "\noutput_interval = " + std::to_string(t_end / 2) + "\n",
       "0.0, 0.0, 4.0, 0.1");
@@ -494,7 +494,7 @@ double slide(double slope_deg, double t_end) {
       "[[fracture]]\nfrom = [0.0, " + std::to_string(y0) + "]\nto = [1.0, " +
           std::to_string(y0 + t) + "]\nflow = \"impervious\"\nfriction_angle = 30.0\n"
           "[[boundary]]\nside = \"bottom\"\nfix_x = true\nfix_y = true\n[time]\nend = " + std::to_string(t_end) +
-          "\noutput_interval = " + std::to_string(t_end) + "\n",
+          "\noutput_interval = " + std::to_string(t_end) + "\n[mechanics]\nregime = \"dynamic\"\n",  // a sliding block
       "0.0, 0.0, 1.0, 1.0", "gravity = true\n");
   const Model m = test::model_from_scene(s);
   const std::string dir = test::temp_dir();
@@ -597,4 +597,69 @@ TEST(MechanicsModule, ContactKeepsTheFacesOfAClosingSlotApart) {
   // each arm carries; without contact the arm passes through by the full 0.01 m.
   EXPECT_GT(with, -3e-4);
   EXPECT_LT(without, -5e-3);
+}
+
+namespace {
+/// A 1 x 2 m block (E = 10 GPa, nu = 0.25, rho = 2500, h = 0.1) under a suddenly applied
+/// 5 MPa top traction, bottom on rollers: mean top displacement at each output, and the results file.
+struct LoadedBlock {
+  std::vector<double> t, uy;
+  std::string results;
+};
+LoadedBlock load_block(const std::string& mechanics, double t_end, double interval) {
+  const std::string s =
+      "[domain]\nrectangle = [0.0, 0.0, 1.0, 2.0]\n[mesh]\nsize = 0.1\n[physics]\nmechanics = true\n"
+      "[rock]\ndensity = 2500.0\nyoung_modulus = 10e9\npoisson_ratio = 0.25\n[mechanics]\n" + mechanics +
+      "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nbox = [-0.01, -0.01, 0.11, 0.01]\nfix_x = true\n"
+      "[[boundary]]\nside = \"top\"\ntraction = [0.0, -5e6]\n[time]\nend = " + std::to_string(t_end) +
+      "\noutput_interval = " + std::to_string(interval) + "\nmax_outputs = 1e5\n";
+  const Model m = test::model_from_scene(s);
+  LoadedBlock b;
+  const RunOptions o = test::written_model(m, test::temp_dir());
+  b.results = o.results_path;
+  run_cpu(m, o);
+  for (long long i = 0; i < test::output_count(b.results); ++i) {
+    b.t.push_back(test::output_time(b.results, i));
+    b.uy.push_back(-mean_over(m, test::output_field(b.results, i, schema::kDisplacementY),
+                              [](double, double cy) { return cy > 1.95; }));
+  }
+  return b;
+}
+}  // namespace
+
+TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeriods) {
+  // The load's mode, the column's lowest axial one, fixed-free: T1 = 4 L / c, c = sqrt(E / (rho (1 - nu^2))),
+  // lengthened by the joints' compliance as the square root of the settled over the elastic displacement.
+  const double elastic = 5e6 * 2.0 * (1 - 0.25 * 0.25) / 10e9;  // 0.9375 mm, plane strain
+  const double t1_elastic = 4 * 2.0 / std::sqrt(10e9 / (2500 * (1 - 0.25 * 0.25)));
+  const LoadedBlock q = load_block("", 16 * t1_elastic, t1_elastic / 8);
+  const double settled = q.uy.back();
+  const double T1 = t1_elastic * std::sqrt(settled / elastic);
+  const double omega1 = test::summary_value(q.results, "omega1_estimate");
+  auto at = [&](const LoadedBlock& b, double t) {
+    std::size_t i = 0;
+    while (i + 1 < b.t.size() && b.t[i] < t) ++i;
+    return i;
+  };
+  const std::size_t i2 = at(q, 2 * T1), i8 = at(q, 8 * T1);
+  const double ratio8 = test::output_field(q.results, static_cast<long long>(i8), schema::kQuasiStatic)[2];
+  std::printf("block: last omega_1 estimate %.4g 1/s; T1 %.3g ms (elastic column %.3g ms); top %.5g mm at 2 T1, settled %.5g mm "
+              "(%+.2f%% of it), elasticity %.5g mm (%+.1f%%: the joints' compliance); unbalanced-force ratio %.2g at "
+              "8 T1, %.2g at the end; kinetic/strain energy %.2g\n",
+              omega1, 1e3 * T1, 1e3 * t1_elastic, 1e3 * q.uy[i2], 1e3 * settled, 100 * (q.uy[i2] / settled - 1),
+              1e3 * elastic, 100 * (settled / elastic - 1), ratio8,
+              test::summary_value(q.results, "unbalanced_force_ratio"),
+              test::summary_value(q.results, "kinetic_energy_ratio"));
+  ASSERT_GT(q.t.back(), 10 * T1);
+  EXPECT_NEAR(q.uy[i2], settled, 0.01 * settled);  // at its static solution within two periods
+  for (std::size_t i = i2; i < q.uy.size(); ++i) EXPECT_NEAR(q.uy[i], settled, 0.01 * settled) << q.t[i];
+  EXPECT_LE(ratio8, 1e-5);
+  EXPECT_LT(test::summary_value(q.results, "kinetic_energy_ratio"), 1e-6);
+
+  // The dynamic regime, same defaults otherwise, still rings at 2 T1.
+  const LoadedBlock d = load_block("regime = \"dynamic\"\n", 2.5 * T1, T1 / 8);
+  double swing = 0;
+  for (std::size_t i = at(d, 1.5 * T1); i < d.uy.size(); ++i) swing = std::fmax(swing, std::fabs(d.uy[i] / settled - 1));
+  std::printf("block, dynamic: largest departure from the settled value between 1.5 and 2.5 T1: %.0f%%\n", 100 * swing);
+  EXPECT_GT(swing, 0.1);
 }

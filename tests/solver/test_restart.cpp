@@ -86,3 +86,38 @@ TEST(Restart, StoppedAndContinuedRunEqualsUnbrokenRunBitwise) {
   RunOptions again;
   EXPECT_THROW(read_restart(o.results_path, again), Error);
 }
+
+TEST(Restart, QuasiStaticMechanicsContinuesBitwiseWithItsAdaptiveDamping) {
+  // The default regime re-estimates its mass damping at the checks: a restart must carry it.
+  const char* scene =
+      "[domain]\nrectangle = [0.0, 0.0, 1.0, 2.0]\n[mesh]\nsize = 0.1\n[physics]\nmechanics = true\n"
+      "[rock]\ndensity = 2500.0\nyoung_modulus = 10e9\npoisson_ratio = 0.25\n"
+      "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nbox = [-0.01, -0.01, 0.11, 0.01]\nfix_x = true\n"
+      "[[boundary]]\nside = \"top\"\ntraction = [0.0, -5e6]\n[time]\nend = 0.01\noutput_interval = 0.002\n";
+  const Model m = test::grid_model(scene, 10, 20);
+  const std::string dir = test::temp_dir();
+  RunOptions o = test::written_model(m, dir);
+  o.results_path = dir + "/unbroken.h5";
+  const RunReport whole = run_cpu(m, o);
+  ASSERT_EQ(whole.status, "completed");
+  RunOptions a = o;
+  a.results_path = dir + "/stopped.h5";
+  a.max_steps = whole.steps / 2 + 7;  // between two checks
+  ASSERT_TRUE(run_cpu(m, a).interrupted);
+  RunOptions b;
+  b.quiet = true;
+  b.results_path = dir + "/continued.h5";
+  const Model mr = read_restart(a.results_path, b);
+  ASSERT_EQ(run_cpu(mr, b).steps, whole.steps);
+  auto last = [](const std::string& path, const char* name) {
+    h5::Handle f = h5::open_read(path);
+    h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);
+    char out[32];
+    std::snprintf(out, sizeof out, "%06lld", h5::get_int(g.id(), "count", path) - 1);
+    h5::Handle o = h5::open_group(g.id(), out, path);
+    return h5::read<double>(o.id(), name, path);
+  };
+  EXPECT_EQ(last(b.results_path, schema::kDisplacementY), last(o.results_path, schema::kDisplacementY));
+  EXPECT_EQ(last(b.results_path, schema::kVelocityX), last(o.results_path, schema::kVelocityX));
+  EXPECT_EQ(last(b.results_path, schema::kQuasiStatic), last(o.results_path, schema::kQuasiStatic));
+}

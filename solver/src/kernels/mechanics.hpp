@@ -271,6 +271,86 @@ real kinetic_energy(B b, TriangleView t) {
   });
 }
 
+/// Sum of m |x - x0|^2 over the corners [kg m/m]: the denominator of the Rayleigh quotient
+/// omega^2 = 2 W / sum m |u|^2 of the current displacement shape (docs/numerics.md, quasi-static).
+template <class B>
+real mass_displacement2(B b, TriangleView t, Span<const real> x0, Span<const real> y0) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real s = 0;
+    for (int m = 0; m < 3; ++m) {
+      const real ux = t.x[3 * e + m] - x0[3 * e + m], uy = t.y[3 * e + m] - y0[3 * e + m];
+      s += ux * ux + uy * uy;
+    }
+    return t.mass[e] * s;
+  });
+}
+
+/// Sum over the free corners of the force left unbalanced by the step just taken (damping force taken
+/// out): |m (v - v_before) / dt + c m v_before| [N/m]; `v_before` the velocities before the step.
+template <class B>
+real unbalanced_force(B b, TriangleView t, BoundaryView bv, Span<const real> vx0, Span<const real> vy0, real c,
+                      real dt) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real s = 0;
+    const idx r = t.bc[e];
+    for (int m = 0; m < 3; ++m) {
+      const std::int8_t fix = r >= 0 ? bv.fix[3 * r + m] : 0;
+      const idx k = 3 * e + m;
+      const real fx = (fix & 1) ? 0.0 : (t.vx[k] - vx0[k]) / dt + c * vx0[k];
+      const real fy = (fix & 2) ? 0.0 : (t.vy[k] - vy0[k]) / dt + c * vy0[k];
+      s += sqrt(fx * fx + fy * fy);
+    }
+    return t.mass[e] * s;
+  });
+}
+
+/// Sum of the applied force magnitudes per corner: dead loads, the reactions of the constraints, and
+/// gravity [N/m] (the unbalanced-force ratio's denominator).
+template <class B>
+real applied_force(B b, TriangleView t, BoundaryView bv, real gy) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real s = 3 * t.mass[e] * fabs(gy);
+    const idx r = t.bc[e];
+    if (r >= 0)
+      for (int m = 0; m < 3; ++m) {
+        const idx k = 3 * r + m;
+        s += sqrt(bv.load[2 * k] * bv.load[2 * k] + bv.load[2 * k + 1] * bv.load[2 * k + 1]) +
+             sqrt(bv.reaction[2 * k] * bv.reaction[2 * k] + bv.reaction[2 * k + 1] * bv.reaction[2 * k + 1]);
+      }
+    return s;
+  });
+}
+
+/// Small-strain energy of the velocity field taken as a displacement, v^T K v / 2 of the triangles: over
+/// sum m |v|^2 = 2 KE, the Rayleigh quotient of the current motion's shape.
+template <class B>
+real velocity_strain_energy(B b, TriangleView t, Material mat) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real vx[3], vy[3], dv[4], dmi[4], g[4];
+    for (int m = 0; m < 3; ++m) {
+      vx[m] = t.vx[3 * e + m];
+      vy[m] = t.vy[3 * e + m];
+    }
+    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+    edge_matrix(vx, vy, dv);
+    mul2(dv, dmi, g);
+    const real exx = g[0], eyy = g[3], exy = 0.5 * (g[1] + g[2]);
+    const real sph = 0.5 * (exx + eyy);
+    const real dxx = exx - sph, dyy = eyy - sph;
+    const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
+    return w * 0.5 / (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
+  });
+}
+
+/// Copies the velocities (the start of the step whose unbalanced force is measured).
+template <class B>
+void copy_velocities(B, TriangleView t, Span<real> vx0, Span<real> vy0) {
+  forall(B{}, 3 * t.count, HFDEM_LAMBDA(idx k) {
+    vx0[k] = t.vx[k];
+    vy0[k] = t.vy[k];
+  });
+}
+
 /// Strain energy of the triangles, A0 (E:C:E)/2 with the elastic part of eq 21 (no initial stress) [J/m].
 template <class B>
 real strain_energy(B b, TriangleView t, Material mat) {

@@ -1,6 +1,7 @@
 // Mechanics module: the FDEM solid of eq 21-22 with its cohesive joints (eq 19) and contact
 // (kernels/mechanics.hpp, joints.hpp, contact.hpp), loaded by the fluids through the couplings (eq 23, 25-26).
 #pragma once
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -123,7 +124,7 @@ template <class B>
 class MechanicsModule final : public Module<B> {
  public:
   MechanicsModule(B b, const Model& m, const Setups& su, MechanicsState<B>& me)
-      : b_(b), m_(m), su_(su.mech), me_(me), p_(m.params) {}
+      : b_(b), m_(m), su_(su.mech), me_(me), p_(m.params), c_(su.mech.mass_damping) {}
   const char* name() const override { return "mechanics"; }
 
   /// The fluid loads the couplings put on the solid: fracture pressure on the joints' faces (eq 23-24)
@@ -149,9 +150,20 @@ class MechanicsModule final : public Module<B> {
     me_.j_work.upload(r.get(schema::kJointWork, nj));
     const auto& mode = r.get(schema::kBreakMode, nj);
     me_.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
+    if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
+      const auto& q = r.get(schema::kQuasiStatic, 4);
+      c_ = q[0];
+      omega1_ = q[1];
+      ratio_ = q[2];
+      restarted_ = true;
+    }
   }
   void sync() override {
     if (su_.contact) search_contacts(b_, me_, su_, m_);
+    if (restarted_) {
+      mechanics::copy_velocities(b_, me_.triangles(), me_.vx_before.span(), me_.vy_before.span());
+      measure_ = true;
+    }
   }
   StepWish stable_step() override { return {p_.dt_safety * su_.critical_dt, false}; }
   real critical_dt() const override { return su_.critical_dt; }
@@ -162,17 +174,28 @@ class MechanicsModule final : public Module<B> {
       contact::forces(b_, me_.pairs(), me_.x.cspan(), me_.y.cspan(), me_.vx.cspan(), me_.vy.cspan(), me_.mass.cspan(),
                       su_.contact_params, s.h);
     mechanics::step(b_, me_.triangles(), me_.boundary(), me_.j_force.cspan(), me_.gather(), pore_, su_.material,
-                    su_.gravity_y, su_.mass_damping, s.h);
+                    su_.gravity_y, c_, s.h);
+    if (measure_) {  // the unbalanced force of the step after a check
+      const real applied = mechanics::applied_force(b_, me_.triangles(), me_.boundary(), su_.gravity_y);
+      const real left = mechanics::unbalanced_force(b_, me_.triangles(), me_.boundary(), me_.vx_before.cspan(),
+                                                    me_.vy_before.cspan(), c_, s.h);
+      ratio_ = applied > 0 ? left / applied : -1;
+      measure_ = false;
+    }
   }
   void check(double t, long long step, real) override {
     check_mechanics(b_, me_, su_, t, step);
+    if (su_.adaptive_damping) adapt_damping();
     if (su_.contact &&
         (mechanics::max_moved(b_, me_.x.cspan(), me_.y.cspan(), me_.x_search.cspan(), me_.y_search.cspan()) >
              0.5 * su_.skin ||
          count_broken(b_, me_) != me_.searched_broken))
       search_contacts(b_, me_, su_, m_);
   }
-  void write(Fields& f) override { write_mechanics(b_, me_, su_, m_, pore_, f); }
+  void write(Fields& f) override {
+    write_mechanics(b_, me_, su_, m_, pore_, f);
+    if (su_.adaptive_damping) f[schema::kQuasiStatic] = {c_, omega1_, ratio_, energy_ratio()};
+  }
   void summary(std::map<std::string, double>& nums) const override {
     auto& me = me_;
     nums["kinetic_energy"] = mechanics::kinetic_energy(b_, me.triangles());
@@ -190,6 +213,12 @@ class MechanicsModule final : public Module<B> {
     nums["contact_searches"] = double(me.searches);
     nums["contact_pairs"] = double(me.c_node.size());
     nums["damping"] = su_.material.eta;
+    nums["mass_damping"] = c_;
+    if (su_.adaptive_damping) {
+      nums["omega1_estimate"] = omega1_;
+      nums["unbalanced_force_ratio"] = ratio_;
+      nums["kinetic_energy_ratio"] = energy_ratio();
+    }
   }
   std::string describe() const override {
     char line[240];
@@ -197,10 +226,41 @@ class MechanicsModule final : public Module<B> {
                   "mechanics: P-wave speed %.4g m/s, smallest height %.4g m, element / joint frequency %.4g / %.4g "
                   "1/s, damping %.4g Pa s",
                   su_.wave_speed, su_.min_height, su_.omega_element, su_.omega_joint, su_.material.eta);
-    return line;
+    std::string text = line;
+    if (su_.adaptive_damping) {
+      std::snprintf(line, sizeof line,
+                    "; quasi-static: mass damping 2 xi omega_1 with xi = %.2g, omega_1 from the Rayleigh quotient "
+                    "every 64 steps (start %.4g 1/s, cap %.4g 1/s)",
+                    su_.damping_ratio, c_ / (2 * su_.damping_ratio), su_.omega_cap);
+      text += line;
+    }
+    return text;
   }
 
  private:
+  /// Kinetic over strain energy now (-1 before any strain): inertia still matters above a few percent.
+  real energy_ratio() const {
+    const real w = mechanics::strain_energy(b_, me_.triangles(), su_.material);
+    return w > 0 ? mechanics::kinetic_energy(b_, me_.triangles()) / w : -1;
+  }
+  /// Quasi-static: the lowest mode's frequency from the Rayleigh quotient of the current displacement
+  /// shape, omega^2 = 2 W / sum m |u|^2 (W the triangles' strain energy), sets c = 2 xi omega (capped);
+  /// the next step measures the unbalanced force.
+  void adapt_damping() {
+    const real w = mechanics::strain_energy(b_, me_.triangles(), su_.material);
+    const real d = mechanics::mass_displacement2(b_, me_.triangles(), me_.x_ref.cspan(), me_.y_ref.cspan());
+    real omega = w > 0 && d > 0 ? std::sqrt(2 * w / d) : INFINITY;  // the displacement's shape
+    const real wv = mechanics::velocity_strain_energy(b_, me_.triangles(), su_.material);
+    const real ke = mechanics::kinetic_energy(b_, me_.triangles());
+    if (wv > 0 && ke > 0) omega = std::fmin(omega, std::sqrt(wv / ke));  // the motion's shape
+    if (omega < INFINITY) {
+      omega1_ = std::fmin(omega, su_.omega_cap);
+      c_ = 2 * su_.damping_ratio * omega1_;
+    }
+    mechanics::copy_velocities(b_, me_.triangles(), me_.vx_before.span(), me_.vy_before.span());
+    measure_ = true;
+  }
+
   B b_;
   const Model& m_;
   const MechanicsSetup& su_;
@@ -208,6 +268,9 @@ class MechanicsModule final : public Module<B> {
   const Params& p_;
   joints::FluidLoad fluid_{};
   mechanics::PoreLoad pore_{};
+  real c_;                         // mass damping of the next steps [1/s]
+  real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
+  bool measure_ = false, restarted_ = false;
 };
 
 }  // namespace hfdem
