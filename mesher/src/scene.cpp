@@ -318,6 +318,8 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     Table t(sub_table(root, "mechanics"), "mechanics", file);
     p.damping = t.non_negative("damping", -1);
     p.mass_damping = t.non_negative("mass_damping", -1);
+    p.mass_scaling = t.positive("mass_scaling", 1);
+    if (p.mass_scaling < 1) t.fail("mass_scaling", "must be >= 1 (it scales the inertia up)");
     const std::string regime = t.string("regime", "quasi-static");
     if (regime != "quasi-static" && regime != "dynamic")
       t.fail("regime", "expected \"quasi-static\" or \"dynamic\" (got \"" + regime + "\")");

@@ -39,6 +39,7 @@ struct Params {
   bool fracture_implicit = false;  // [time] fracture_flow = "implicit": backward Euler (coupled runs)
   // Mechanics (docs/scene.md [mechanics], [in_situ_stress]).
   double damping = -1;             // viscous damping mu of eq 21 [Pa s]; -1: half of critical (docs/numerics.md)
+  double mass_scaling = 1;         // inertia of the rock x this (not its weight): a speed knob, reported
   double mass_damping = -1;        // nodal damping force -c m v [1/s]; -1: adaptive (quasi-static) or 0 (dynamic)
   double joint_penalty = 10;       // joint stiffness kn = kt = joint_penalty * E / L0
   double in_situ_x = 0, in_situ_y = 0, in_situ_xy = 0;  // compressive magnitudes [Pa]

@@ -56,6 +56,7 @@ void for_each_param(P& p, F f) {
   f("dt_safety", p.dt_safety);
   f("damping", p.damping);
   f("mass_damping", p.mass_damping);
+  f("mass_scaling", p.mass_scaling);
   f("joint_penalty", p.joint_penalty);
   f("in_situ_x", p.in_situ_x);
   f("in_situ_y", p.in_situ_y);
@@ -98,7 +99,7 @@ Params read_params(hid_t g, const std::string& f) {
   });
   for_each_param(p, [&](const char* k, double& v) {
     // max_outputs came after schema 3's first models: those keep the default.
-    if (std::string(k) == "max_outputs" && !h5::has_attr(g, k)) return;
+    if ((std::string(k) == "max_outputs" || std::string(k) == "mass_scaling") && !h5::has_attr(g, k)) return;
     v = h5::get_double(g, k, f);
   });
   auto kind = h5::read<std::int8_t>(g, "pore_bc_kind", f);
@@ -265,6 +266,7 @@ void check_params(const Params& p, const std::string& f) {
   need(p.t_end > 0, "end", p.t_end, "> 0");
   need(p.output_interval > 0, "output_interval", p.output_interval, "> 0");
   need(p.max_outputs >= 1, "max_outputs", p.max_outputs, ">= 1");
+  need(p.mass_scaling >= 1, "mass_scaling", p.mass_scaling, ">= 1");
   need(p.steady_tolerance > 0, "steady_tolerance", p.steady_tolerance, "> 0");
   need(p.dt_safety > 0 && p.dt_safety <= 1, "dt_safety", p.dt_safety, "in (0, 1]");
   need(p.rock_density > 0, "rock_density", p.rock_density, "> 0");

@@ -230,7 +230,8 @@ void set_boundary(const Model& m, real sxx0, real syy0, real sxy0, MechanicsSetu
 MechanicsSetup make_mechanics_setup(const Model& m) {
   const Params& p = m.params;
   MechanicsSetup s;
-  const real E = p.young_modulus, nu = p.poisson_ratio, rho = p.rock_density;
+  // Mass scaling multiplies the inertia, not the weight: gravity acts through g / mass_scaling below.
+  const real E = p.young_modulus, nu = p.poisson_ratio, rho = p.rock_density * p.mass_scaling;
   const real Ep = mechanics::p_wave_modulus(E, nu);
   const real G = E / (2 * (1 + nu)), lam = E * nu / ((1 + nu) * (1 - 2 * nu));
   s.wave_speed = std::sqrt(Ep / rho);
@@ -238,7 +239,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
 
   // In-situ stress: compressive magnitudes in the scene, tension positive here.
   const real sxx0 = -p.in_situ_x, syy0 = -p.in_situ_y, sxy0 = -p.in_situ_xy;
-  s.gravity_y = p.physics.gravity ? -pore_flow::kGravity : 0.0;
+  s.gravity_y = p.physics.gravity ? -pore_flow::kGravity / p.mass_scaling : 0.0;
   // Quasi-static without a scene mass_damping: adaptive low-mode damping (docs/numerics.md), c starts from
   // the fundamental of a fixed-free bar as long as the domain; dynamic: the scene's c, else none.
   s.adaptive_damping = p.quasi_static && p.mass_damping < 0;

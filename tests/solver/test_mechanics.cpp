@@ -663,3 +663,37 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   std::printf("block, dynamic: largest departure from the settled value between 1.5 and 2.5 T1: %.0f%%\n", 100 * swing);
   EXPECT_GT(swing, 0.1);
 }
+
+TEST(MechanicsModule, MassScalingSlowsTheInertiaNotTheWeight) {
+  // A 1 x 2 m column settling under its own weight, quasi-static defaults: its static sag does not depend on
+  // the mass scaling, and x100 equals a hundredfold density bitwise when gravity is off.
+  auto column = [](const std::string& rock, const std::string& mech, bool gravity, double t_end) {
+    const std::string s =
+        "[domain]\nrectangle = [0.0, 0.0, 1.0, 2.0]\n[mesh]\nsize = 0.2\n[physics]\nmechanics = true\n" +
+        std::string(gravity ? "gravity = true\n" : "") + "[rock]\nyoung_modulus = 1e9\npoisson_ratio = 0.25\n" +
+        rock + "[mechanics]\n" + mech +
+        "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nbox = [-0.01, -0.01, 0.21, 0.01]\n"
+        "fix_x = true\n[[boundary]]\nside = \"top\"\ntraction = [0.0, -1e5]\n[time]\nend = " +
+        std::to_string(t_end) + "\noutput_interval = " + std::to_string(t_end / 4) + "\n";
+    const Model m = test::grid_model(s, 5, 10);
+    const RunOptions o = test::written_model(m, test::temp_dir());
+    run_cpu(m, o);
+    return o.results_path;
+  };
+  const double t1 = 4 * 2.0 / std::sqrt(1e9 / 2500);  // fixed-free column, about 10 ms
+  const std::string a = column("density = 2.5e5\n", "", false, 4 * t1);
+  const std::string b = column("density = 2500.0\n", "mass_scaling = 100.0\n", false, 4 * t1);
+  EXPECT_EQ(test::output_field(a, -1, schema::kDisplacementY), test::output_field(b, -1, schema::kDisplacementY));
+  EXPECT_EQ(test::summary_value(b, "mass_scaling"), 100.0);
+
+  const std::string real = column("density = 2500.0\n", "", true, 20 * t1);
+  const std::string scaled = column("density = 2500.0\n", "mass_scaling = 100.0\n", true, 200 * t1);
+  const auto ur = test::output_field(real, -1, schema::kDisplacementY);
+  const auto us = test::output_field(scaled, -1, schema::kDisplacementY);
+  const double top_r = *std::min_element(ur.begin(), ur.end()), top_s = *std::min_element(us.begin(), us.end());
+  std::printf("column under weight and 0.1 MPa: top %.6g mm at the rock's inertia, %.6g mm at x100 (%+.3f%%); "
+              "kinetic/strain energy %.2g and %.2g\n",
+              1e3 * top_r, 1e3 * top_s, 100 * (top_s / top_r - 1), test::summary_value(real, "kinetic_energy_ratio"),
+              test::summary_value(scaled, "kinetic_energy_ratio"));
+  EXPECT_NEAR(top_s, top_r, 1e-3 * std::fabs(top_r));
+}

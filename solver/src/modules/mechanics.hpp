@@ -214,10 +214,11 @@ class MechanicsModule final : public Module<B> {
     nums["contact_pairs"] = double(me.c_node.size());
     nums["damping"] = su_.material.eta;
     nums["mass_damping"] = c_;
+    nums["mass_scaling"] = p_.mass_scaling;
+    nums["kinetic_energy_ratio"] = energy_ratio();
     if (su_.adaptive_damping) {
       nums["omega1_estimate"] = omega1_;
       nums["unbalanced_force_ratio"] = ratio_;
-      nums["kinetic_energy_ratio"] = energy_ratio();
     }
   }
   std::string describe() const override {
@@ -227,6 +228,13 @@ class MechanicsModule final : public Module<B> {
                   "1/s, damping %.4g Pa s",
                   su_.wave_speed, su_.min_height, su_.omega_element, su_.omega_joint, su_.material.eta);
     std::string text = line;
+    if (p_.mass_scaling != 1) {
+      std::snprintf(line, sizeof line,
+                    "; mass scaling x%.4g (inertia only): the step is %.3g times the rock density's; watch "
+                    "kinetic_energy_ratio",
+                    p_.mass_scaling, std::sqrt(p_.mass_scaling));
+      text += line;
+    }
     if (su_.adaptive_damping) {
       std::snprintf(line, sizeof line,
                     "; quasi-static: mass damping 2 xi omega_1 with xi = %.2g, omega_1 from the Rayleigh quotient "
