@@ -49,6 +49,7 @@ constexpr const char* kAperture = "aperture";            // per fracture segment
 constexpr const char* kFractureFluid = "fracture_fluid";  // per fracture node, coupled runs: fluid held [m^2]
 constexpr const char* kBoundaryForce = "boundary_force";  // 2 per mechanical [[boundary]] entry: reaction [N/m]
 // Quasi-static mechanics with adaptive damping: mass damping c [1/s], omega_1 estimate [1/s],
-// unbalanced-force ratio, kinetic / strain energy (4 values; -1 or NaN where not measured yet).
+// unbalanced-force ratio, kinetic / strain energy, 1 if the next step measures the ratio (5 values; -1 or
+// NaN where not measured yet).
 constexpr const char* kQuasiStatic = "quasi_static_state";
 }  // namespace hfdem::schema

@@ -36,7 +36,7 @@ bool known_field(const std::string& f) {
   using namespace schema;
   for (const char* k : {kPorePressure, kFracturePressure, kDisplacementX, kDisplacementY, kVelocityX, kVelocityY,
                         kStressXX, kStressYY, kStressXY, kDamage, kBreakTime, kBreakMode, kSlip, kJointWork,
-                        kAperture, kFractureFluid, kBoundaryForce})
+                        kAperture, kFractureFluid, kBoundaryForce, kQuasiStatic})
     if (f == k) return true;
   return false;
 }

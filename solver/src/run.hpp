@@ -269,7 +269,9 @@ void check_output_budget(Modules<B>& mods, const Model& m, const RunOptions& o, 
   const Params& p = m.params;
   const std::string& who = o.model_path.empty() ? o.restart_path : o.model_path;
   const double t0 = o.restart_path.empty() ? 0 : o.restart_time;
-  const double count = direct ? 2 : std::ceil((p.t_end - t0) / p.output_interval - 1e-9) + (o.restart_path.empty() ? 1 : 0);
+  // A restart copies the stopped run's outputs (about one per interval up to its time) into the new file.
+  const double count = direct ? 2 : std::ceil((p.t_end - t0) / p.output_interval - 1e-9) + 1 +
+                                        (o.restart_path.empty() ? 0 : std::floor(t0 / p.output_interval + 1e-9));
   char msg[480];
   if (count > p.max_outputs) {
     std::snprintf(msg, sizeof msg,

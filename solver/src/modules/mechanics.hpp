@@ -151,11 +151,11 @@ class MechanicsModule final : public Module<B> {
     const auto& mode = r.get(schema::kBreakMode, nj);
     me_.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
     if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
-      const auto& q = r.get(schema::kQuasiStatic, 4);
+      const auto& q = r.get(schema::kQuasiStatic, 5);
       c_ = q[0];
       omega1_ = q[1];
       ratio_ = q[2];
-      restarted_ = true;
+      restarted_ = q[4] != 0;  // a check at the output's step: the next step measures
     }
   }
   void sync() override {
@@ -185,7 +185,7 @@ class MechanicsModule final : public Module<B> {
   }
   void check(double t, long long step, real) override {
     check_mechanics(b_, me_, su_, t, step);
-    if (su_.adaptive_damping) adapt_damping();
+    if (su_.adaptive_damping && step % 64 == 0) adapt_damping();  // every 64 steps, not at outputs
     if (su_.contact &&
         (mechanics::max_moved(b_, me_.x.cspan(), me_.y.cspan(), me_.x_search.cspan(), me_.y_search.cspan()) >
              0.5 * su_.skin ||
@@ -194,7 +194,7 @@ class MechanicsModule final : public Module<B> {
   }
   void write(Fields& f) override {
     write_mechanics(b_, me_, su_, m_, pore_, f);
-    if (su_.adaptive_damping) f[schema::kQuasiStatic] = {c_, omega1_, ratio_, energy_ratio()};
+    if (su_.adaptive_damping) f[schema::kQuasiStatic] = {c_, omega1_, ratio_, energy_ratio(), measure_ ? 1.0 : 0.0};
   }
   void summary(std::map<std::string, double>& nums) const override {
     auto& me = me_;
