@@ -4,7 +4,7 @@ CMAKE_ARGS ?=
 JOBS ?= $(shell nproc)
 DEMO_CASE := cases/seepage-impervious-1
 
-.PHONY: all build deps deps-render test sanitize fuzz bench demo cases clean format help
+.PHONY: all build deps deps-render test sanitize fuzz bench stability demo cases clean format help
 
 all: build
 
@@ -16,6 +16,7 @@ help:
 	@echo "make sanitize unit and module tests under ASan + UBSan (build-asan/, CPU only)"
 	@echo "make fuzz     libFuzzer on the scene reader and model validation (build-fuzz/, clang)"
 	@echo "make bench    pore-flow and mechanics step throughput tables (CPU) into build/bench-*.md"
+	@echo "make stability  the hard-physics stability suite (every scene; CI runs a subset) into build/stability/"
 	@echo "make clean    remove build/ and case outputs"
 
 deps:
@@ -63,6 +64,10 @@ bench: build
 	$(BUILD)/bin/hfdem-bench-mech --threads 1 > $(BUILD)/bench-mech.md
 	$(BUILD)/bin/hfdem-bench-mech --threads 2 | tail -n +3 >> $(BUILD)/bench-mech.md
 	@cat $(BUILD)/bench-mech.md
+
+# Hard-physics scenes at real parameters: each completes or stops naming where and when (tests/stability).
+stability: build
+	/usr/bin/python3 tests/stability/run.py --bin $(BUILD)/bin --out $(BUILD)/stability
 
 demo: deps-render
 	$(MAKE) build

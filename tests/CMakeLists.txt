@@ -25,6 +25,11 @@ if(HFDEM_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# Hard-physics stability suite: the CI subset here (`make stability` runs every scene).
+add_test(NAME stability_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stability/run.py --quick
+         --bin ${HFDEM_BIN_DIR} --out ${CMAKE_BINARY_DIR}/stability-quick)
+set_tests_properties(stability_quick PROPERTIES LABELS stability RUN_SERIAL TRUE)
+
 # Every case's full check (mesh, solve, post, reference) runs in CI: they take seconds.
 file(GLOB case_makefiles ${CMAKE_SOURCE_DIR}/cases/*/Makefile)
 foreach(mk ${case_makefiles})
