@@ -30,6 +30,14 @@ std::string capture(const std::string& cmd, int* rc) {
   return out;
 }
 
+/// A 2 x 2 m pore-flow box with an impervious fracture, its [time] table `time`.
+void write_scene(const fs::path& path, const std::string& time) {
+  std::ofstream s(path);
+    s << "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.05\n[physics]\npore_flow = true\n"
+         "[[fracture]]\nfrom = [1.0, 0.5]\nto = [1.0, 1.5]\nflow = \"impervious\"\n"
+         "[[boundary]]\nside = \"left\"\npore_pressure = 1000.0\n[[boundary]]\nside = \"right\"\npore_pressure = 0.0\n" << "[time]\n" << time;
+}
+
 /// Starts hfdem-solve MODEL -o RESULTS in the background (stderr to LOG).
 pid_t start_solve(const fs::path& model, const fs::path& results, const fs::path& log) {
   const pid_t pid = fork();
@@ -47,27 +55,14 @@ pid_t start_solve(const fs::path& model, const fs::path& results, const fs::path
 TEST(Signals, SigtermFinalizesResultsAndRestartContinues) {
   char tmpl[] = "/tmp/hfdem-signal-XXXXXX";
   const fs::path dir = mkdtemp(tmpl);
-  {
-    std::ofstream s(dir / "scene.toml");
-    s << "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.05\n[physics]\npore_flow = true\n"
-         "[[fracture]]\nfrom = [1.0, 0.5]\nto = [1.0, 1.5]\nflow = \"impervious\"\n"
-         "[[boundary]]\nside = \"left\"\npore_pressure = 1000.0\n[[boundary]]\nside = \"right\"\npore_pressure = 0.0\n"
-         "[time]\nend = 1000.0\noutput_interval = 0.01\nmax_outputs = 1e6\n";  // far more steps than the test waits for
-  }
+  write_scene(dir / "scene.toml", "end = 1000.0\noutput_interval = 0.01\nmax_outputs = 1e6\n");  // far more steps than the test waits for
   int rc = 0;
   capture(kBin + "/hfdem-mesh " + (dir / "scene.toml").string() + " -o " + (dir / "model.h5").string(), &rc);
   ASSERT_EQ(rc, 0);
   const fs::path results = dir / "results.h5";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
   const fs::path log = dir / "solve.log";
-  if (pid == 0) {
-    FILE* f = std::fopen(log.c_str(), "w");
-    if (f) dup2(fileno(f), STDERR_FILENO);
-    execl((kBin + "/hfdem-solve").c_str(), "hfdem-solve", (dir / "model.h5").c_str(), "-o", results.c_str(),
-          "--no-progress", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t pid = start_solve(dir / "model.h5", results, log);
+  ASSERT_GE(pid, 0);
   // Wait until the run has written a few outputs to its temporary file, then stop it.
   const auto t0 = std::chrono::steady_clock::now();
   while (!fs::exists(results.string() + ".tmp") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
@@ -109,13 +104,7 @@ TEST(Signals, SigtermFinalizesResultsAndRestartContinues) {
 TEST(Signals, SigkillLeavesATmpThatRestartContinuesToTheUnbrokenEndState) {
   char tmpl[] = "/tmp/hfdem-sigkill-XXXXXX";
   const fs::path dir = mkdtemp(tmpl);
-  {
-    std::ofstream s(dir / "scene.toml");
-    s << "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.05\n[physics]\npore_flow = true\n"
-         "[[fracture]]\nfrom = [1.0, 0.5]\nto = [1.0, 1.5]\nflow = \"impervious\"\n"
-         "[[boundary]]\nside = \"left\"\npore_pressure = 1000.0\n[[boundary]]\nside = \"right\"\npore_pressure = 0.0\n"
-         "[time]\nend = 1.5\noutput_interval = 0.01\n";  // a few seconds of work
-  }
+  write_scene(dir / "scene.toml", "end = 1.5\noutput_interval = 0.01\n");  // a few seconds of work
   int rc = 0;
   capture(kBin + "/hfdem-mesh " + (dir / "scene.toml").string() + " -o " + (dir / "model.h5").string(), &rc);
   ASSERT_EQ(rc, 0);

@@ -43,31 +43,43 @@ Series read_series(const std::string& path) {
   s.status = h5::get_string(sm.id(), "status", path);
   return s;
 }
+
+/// Runs `m` unbroken, then stopped after `part` of its steps (+ 7) and continued with --restart; returns
+/// the unbroken, stopped and continued options.
+struct Runs {
+  RunOptions whole, stopped, continued;
+};
+Runs run_three_ways(const Model& m, long long part) {
+  const std::string dir = test::temp_dir();
+  Runs r;
+  r.whole = test::written_model(m, dir);
+  r.whole.results_path = dir + "/unbroken.h5";
+  const RunReport whole = run_cpu(m, r.whole);
+  EXPECT_EQ(whole.status, "completed");
+  r.stopped = r.whole;
+  r.stopped.results_path = dir + "/stopped.h5";
+  r.stopped.max_steps = whole.steps / part + 7;  // between two outputs
+  EXPECT_TRUE(run_cpu(m, r.stopped).interrupted);
+  {
+    h5::Handle f = h5::open_read(r.stopped.results_path);
+    h5::Handle sm = h5::open_group(f.id(), schema::kSummary, r.stopped.results_path);
+    EXPECT_EQ(h5::get_string(sm.id(), "status", r.stopped.results_path), "interrupted");
+  }
+  r.continued.quiet = true;
+  r.continued.results_path = dir + "/continued.h5";
+  const Model mr = read_restart(r.stopped.results_path, r.continued);
+  EXPECT_EQ(r.continued.restart_step, r.stopped.max_steps);
+  const RunReport second = run_cpu(mr, r.continued);
+  EXPECT_EQ(second.status, "completed");
+  EXPECT_EQ(second.steps, whole.steps);
+  return r;
+}
 }  // namespace
 
 TEST(Restart, StoppedAndContinuedRunEqualsUnbrokenRunBitwise) {
   const Model m = test::grid_model(kScene, 30, 30, 15, 7, 22);
-  const std::string dir = test::temp_dir();
-  RunOptions o = test::written_model(m, dir);
-  o.results_path = dir + "/unbroken.h5";
-  const RunReport whole = run_cpu(m, o);
-  ASSERT_EQ(whole.status, "completed");
-
-  RunOptions a = o;
-  a.results_path = dir + "/stopped.h5";
-  a.max_steps = whole.steps / 3 + 7;  // between two outputs
-  const RunReport first = run_cpu(m, a);
-  ASSERT_TRUE(first.interrupted);
-  EXPECT_EQ(read_series(a.results_path).status, "interrupted");
-
-  RunOptions b;
-  b.quiet = true;
-  b.results_path = dir + "/continued.h5";
-  const Model mr = read_restart(a.results_path, b);
-  EXPECT_EQ(b.restart_step, a.max_steps);
-  const RunReport second = run_cpu(mr, b);
-  EXPECT_EQ(second.status, "completed");
-  EXPECT_EQ(second.steps, whole.steps);
+  const Runs r = run_three_ways(m, 3);
+  const RunOptions &o = r.whole, &b = r.continued;
 
   const Series u = read_series(o.results_path), c = read_series(b.results_path);
   // The continued file holds the stop-time output in addition; every regular output matches bitwise.
@@ -95,20 +107,8 @@ TEST(Restart, QuasiStaticMechanicsContinuesBitwiseWithItsAdaptiveDamping) {
       "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nbox = [-0.01, -0.01, 0.11, 0.01]\nfix_x = true\n"
       "[[boundary]]\nside = \"top\"\ntraction = [0.0, -5e6]\n[time]\nend = 0.01\noutput_interval = 0.002\n";
   const Model m = test::grid_model(scene, 10, 20);
-  const std::string dir = test::temp_dir();
-  RunOptions o = test::written_model(m, dir);
-  o.results_path = dir + "/unbroken.h5";
-  const RunReport whole = run_cpu(m, o);
-  ASSERT_EQ(whole.status, "completed");
-  RunOptions a = o;
-  a.results_path = dir + "/stopped.h5";
-  a.max_steps = whole.steps / 2 + 7;  // between two checks
-  ASSERT_TRUE(run_cpu(m, a).interrupted);
-  RunOptions b;
-  b.quiet = true;
-  b.results_path = dir + "/continued.h5";
-  const Model mr = read_restart(a.results_path, b);
-  ASSERT_EQ(run_cpu(mr, b).steps, whole.steps);
+  const Runs r = run_three_ways(m, 2);  // stopped between two checks
+  const RunOptions &o = r.whole, &b = r.continued;
   auto last = [](const std::string& path, const char* name) {
     h5::Handle f = h5::open_read(path);
     h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);

@@ -237,16 +237,30 @@ void element_stress(B, TriangleView t, Material mat, PoreLoad pl, Span<real> out
   });
 }
 
-/// Deformation gradient F = Ds Dm^-1 of triangle e at its current corner positions.
-HFDEM_HD inline void deformation_gradient(const TriangleView& t, idx e, real f[4]) {
+/// Reference gradient D Dm^-1 of a corner field (u, v) of triangle e (positions: F; velocities: their gradient).
+HFDEM_HD inline void corner_gradient(Span<real> u, Span<real> v, Span<const real> dm_inv, idx e, real f[4]) {
   real x[3], y[3], ds[4], dmi[4];
   for (int m = 0; m < 3; ++m) {
-    x[m] = t.x[3 * e + m];
-    y[m] = t.y[3 * e + m];
+    x[m] = u[3 * e + m];
+    y[m] = v[3 * e + m];
   }
-  for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
+  for (int k = 0; k < 4; ++k) dmi[k] = dm_inv[4 * e + k];
   edge_matrix(x, y, ds);
   mul2(ds, dmi, f);
+}
+
+/// Deformation gradient F = Ds Dm^-1 of triangle e at its current corner positions.
+HFDEM_HD inline void deformation_gradient(const TriangleView& t, idx e, real f[4]) {
+  corner_gradient(t.x, t.y, t.dm_inv, e, f);
+}
+
+/// Elastic energy per area of a strain (exx, eyy, exy) with the deviatoric and spherical moduli of eq 21,
+/// times the triangle's initial area from its inverse edge matrix.
+HFDEM_HD inline real elastic_energy(const Material& mat, real exx, real eyy, real exy, const real dmi[4]) {
+  const real sph = 0.5 * (exx + eyy);
+  const real dxx = exx - sph, dyy = eyy - sph;
+  const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
+  return w * (0.5 / (dmi[0] * dmi[3] - dmi[1] * dmi[2]));
 }
 
 /// First triangle whose deformation gradient has det F <= 0 (inverted) or is not finite; -1 if none.
@@ -326,19 +340,10 @@ real applied_force(B b, TriangleView t, BoundaryView bv, real gy) {
 template <class B>
 real velocity_strain_energy(B b, TriangleView t, Material mat) {
   return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
-    real vx[3], vy[3], dv[4], dmi[4], g[4];
-    for (int m = 0; m < 3; ++m) {
-      vx[m] = t.vx[3 * e + m];
-      vy[m] = t.vy[3 * e + m];
-    }
-    for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    edge_matrix(vx, vy, dv);
-    mul2(dv, dmi, g);
-    const real exx = g[0], eyy = g[3], exy = 0.5 * (g[1] + g[2]);
-    const real sph = 0.5 * (exx + eyy);
-    const real dxx = exx - sph, dyy = eyy - sph;
-    const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
-    return w * 0.5 / (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
+    real g[4];
+    corner_gradient(t.vx, t.vy, t.dm_inv, e, g);
+    const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
+    return elastic_energy(mat, g[0], g[3], 0.5 * (g[1] + g[2]), dmi);
   });
 }
 
@@ -360,11 +365,8 @@ real strain_energy(B b, TriangleView t, Material mat) {
     const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
     const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
     const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
-    const real sph = 0.5 * (exx + eyy);
-    const real dxx = exx - sph, dyy = eyy - sph;
-    const real w = 0.5 * mat.dev * (dxx * dxx + dyy * dyy + 2 * exy * exy) + mat.vol * sph * sph;
-    const real area0 = 0.5 / (t.dm_inv[4 * e] * t.dm_inv[4 * e + 3] - t.dm_inv[4 * e + 1] * t.dm_inv[4 * e + 2]);
-    return w * area0;
+    const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
+    return elastic_energy(mat, exx, eyy, exy, dmi);
   });
 }
 
