@@ -90,17 +90,21 @@ void write_params(hid_t g, const Params& p) {
   h5::write(g, "pore_bc_value", val);
 }
 
+/// Parameters added after schema 3's first models: a model without them keeps the default (their
+/// mass_damping is always set, so quasi_static does not change them).
+bool added_later(const char* k) {
+  for (const char* n : {"quasi_static", "max_outputs", "mass_scaling"})
+    if (std::string(k) == n) return true;
+  return false;
+}
+
 Params read_params(hid_t g, const std::string& f) {
   Params p;
   for_each_switch(p, [&](const char* k, bool& v) {
-    // quasi_static came after schema 3's first models: those keep the default (their mass_damping is set).
-    if (std::string(k) == "quasi_static" && !h5::has_attr(g, k)) return;
-    v = h5::get_int(g, k, f) != 0;
+    if (!added_later(k) || h5::has_attr(g, k)) v = h5::get_int(g, k, f) != 0;
   });
   for_each_param(p, [&](const char* k, double& v) {
-    // max_outputs came after schema 3's first models: those keep the default.
-    if ((std::string(k) == "max_outputs" || std::string(k) == "mass_scaling") && !h5::has_attr(g, k)) return;
-    v = h5::get_double(g, k, f);
+    if (!added_later(k) || h5::has_attr(g, k)) v = h5::get_double(g, k, f);
   });
   auto kind = h5::read<std::int8_t>(g, "pore_bc_kind", f);
   auto val = h5::read<double>(g, "pore_bc_value", f);

@@ -324,10 +324,9 @@ RunReport run(B b, const Model& m, const RunOptions& o) {
   check_output_budget(mods, m, o, direct);
   ResultsWriter out(o.results_path, o.model_path, o.restart_path);
   if (!o.quiet) announce(mods, rep, p);
-  Run<B> r{b, m, o, mods, out, rep};
-  r.dt = dt;
-  r.local = local;
-  for (auto& md : mods) r.scale = std::fmax(r.scale, md->pressure_scale());
+  real scale = 0;
+  for (auto& md : mods) scale = std::fmax(scale, md->pressure_scale());
+  Run<B> r{b, m, o, mods, out, rep, dt, scale, local, 0.0, {}};
   if (!restart) r.write(0.0, p.output_interval);
   if (direct) solve_direct(r, st, su);
   else march(r);

@@ -194,7 +194,10 @@ class MechanicsModule final : public Module<B> {
   }
   void write(Fields& f) override {
     write_mechanics(b_, me_, su_, m_, pore_, f);
-    if (su_.adaptive_damping) f[schema::kQuasiStatic] = {c_, omega1_, ratio_, energy_ratio(), measure_ ? 1.0 : 0.0};
+    if (!su_.adaptive_damping) return;
+    const real ratio = energy_ratio(mechanics::kinetic_energy(b_, me_.triangles()),
+                                    mechanics::strain_energy(b_, me_.triangles(), su_.material));
+    f[schema::kQuasiStatic] = {c_, omega1_, ratio_, ratio, measure_ ? 1.0 : 0.0};
   }
   void summary(std::map<std::string, double>& nums) const override {
     auto& me = me_;
@@ -215,7 +218,7 @@ class MechanicsModule final : public Module<B> {
     nums["damping"] = su_.material.eta;
     nums["mass_damping"] = c_;
     nums["mass_scaling"] = p_.mass_scaling;
-    nums["kinetic_energy_ratio"] = energy_ratio();
+    nums["kinetic_energy_ratio"] = energy_ratio(nums["kinetic_energy"], nums["strain_energy"]);
     if (su_.adaptive_damping) {
       nums["omega1_estimate"] = omega1_;
       nums["unbalanced_force_ratio"] = ratio_;
@@ -246,14 +249,11 @@ class MechanicsModule final : public Module<B> {
   }
 
  private:
-  /// Kinetic over strain energy now (-1 before any strain): inertia still matters above a few percent.
-  real energy_ratio() const {
-    const real w = mechanics::strain_energy(b_, me_.triangles(), su_.material);
-    return w > 0 ? mechanics::kinetic_energy(b_, me_.triangles()) / w : -1;
-  }
-  /// Quasi-static: the lowest mode's frequency from the Rayleigh quotient of the current displacement
-  /// shape, omega^2 = 2 W / sum m |u|^2 (W the triangles' strain energy), sets c = 2 xi omega (capped);
-  /// the next step measures the unbalanced force.
+  /// Kinetic over strain energy (-1 before any strain): inertia still matters above a few percent.
+  static real energy_ratio(real kinetic, real strain) { return strain > 0 ? kinetic / strain : -1; }
+  /// Quasi-static: the lowest mode's frequency, the smaller Rayleigh quotient of the displacement shape
+  /// (omega^2 = 2 W / sum m |u|^2, W the triangles' strain energy) and of the motion's shape
+  /// (v^T K v / v^T M v), sets c = 2 xi omega (capped); the next step measures the unbalanced force.
   void adapt_damping() {
     const real w = mechanics::strain_energy(b_, me_.triangles(), su_.material);
     const real d = mechanics::mass_displacement2(b_, me_.triangles(), me_.x_ref.cspan(), me_.y_ref.cspan());
