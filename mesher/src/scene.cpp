@@ -325,6 +325,14 @@ Scene parse_scene(const std::string& text, const std::string& file) {
       t.fail("regime", "expected \"quasi-static\" or \"dynamic\" (got \"" + regime + "\")");
     p.quasi_static = regime == "quasi-static";
     p.joint_penalty = t.positive("joint_penalty", p.joint_penalty);
+    const std::string intact = t.string("intact_joints", "implicit");
+    if (intact != "implicit" && intact != "explicit")
+      t.fail("intact_joints", "expected \"implicit\" or \"explicit\" (got \"" + intact + "\")");
+    p.intact_penalty = t.positive("intact_penalty", p.intact_penalty);
+    if (intact == "explicit") {
+      if (t.has("intact_penalty")) t.fail("intact_penalty", "is for intact_joints = \"implicit\"");
+      p.intact_penalty = 0;
+    }
     p.physics.contact = t.boolean("contact", true);
     t.finish();
     if (root.has("mechanics") && !p.physics.mechanics) root.fail("mechanics", "needs physics.mechanics = true");

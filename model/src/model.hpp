@@ -41,7 +41,8 @@ struct Params {
   double damping = -1;             // viscous damping mu of eq 21 [Pa s]; -1: half of critical (docs/numerics.md)
   double mass_scaling = 1;         // inertia of the rock x this (not its weight): a speed knob, reported
   double mass_damping = -1;        // nodal damping force -c m v [1/s]; -1: adaptive (quasi-static) or 0 (dynamic)
-  double joint_penalty = 10;       // joint stiffness kn = kt = joint_penalty * E / L0
+  double joint_penalty = 10;       // explicit joint stiffness kn = kt = joint_penalty * E / L0 (released, contact)
+  double intact_penalty = 1e4;     // implicit intact joints' kn = intact_penalty * E / L0; 0: intact joints explicit
   double in_situ_x = 0, in_situ_y = 0, in_situ_xy = 0;  // compressive magnitudes [Pa]
   std::array<PoreBc, kSides> pore_bc{};
   std::array<double, kSides> pore_bc_value{};

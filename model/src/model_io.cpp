@@ -58,6 +58,7 @@ void for_each_param(P& p, F f) {
   f("mass_damping", p.mass_damping);
   f("mass_scaling", p.mass_scaling);
   f("joint_penalty", p.joint_penalty);
+  f("intact_penalty", p.intact_penalty);
   f("in_situ_x", p.in_situ_x);
   f("in_situ_y", p.in_situ_y);
   f("in_situ_xy", p.in_situ_xy);
@@ -93,7 +94,7 @@ void write_params(hid_t g, const Params& p) {
 /// Parameters added after schema 3's first models: a model without them keeps the default (their
 /// mass_damping is always set, so quasi_static does not change them).
 bool added_later(const char* k) {
-  for (const char* n : {"quasi_static", "max_outputs", "mass_scaling"})
+  for (const char* n : {"quasi_static", "max_outputs", "mass_scaling", "intact_penalty"})
     if (std::string(k) == n) return true;
   return false;
 }
@@ -106,6 +107,7 @@ Params read_params(hid_t g, const std::string& f) {
   for_each_param(p, [&](const char* k, double& v) {
     if (!added_later(k) || h5::has_attr(g, k)) v = h5::get_double(g, k, f);
   });
+  if (!h5::has_attr(g, "intact_penalty")) p.intact_penalty = 0;  // models from before: explicit intact joints
   auto kind = h5::read<std::int8_t>(g, "pore_bc_kind", f);
   auto val = h5::read<double>(g, "pore_bc_value", f);
   if (kind.size() != kSides || val.size() != kSides) throw Error(f + ": parameters/pore_bc_* must have 4 entries");
@@ -279,6 +281,7 @@ void check_params(const Params& p, const std::string& f) {
   need(p.damping >= 0 || p.damping == -1, "damping", p.damping, ">= 0 (-1: default)");
   need(p.mass_damping >= 0 || p.mass_damping == -1, "mass_damping", p.mass_damping, ">= 0 (-1: default)");
   need(p.joint_penalty > 0, "joint_penalty", p.joint_penalty, "> 0");
+  need(p.intact_penalty >= 0, "intact_penalty", p.intact_penalty, ">= 0");
   need(p.permeability_beta >= 0, "permeability_beta", p.permeability_beta, ">= 0");
   need(p.permeability_beta == 0 || p.permeability_modulus > 0, "permeability_modulus", p.permeability_modulus,
        "> 0 with permeability_beta");

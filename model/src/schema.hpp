@@ -45,6 +45,7 @@ constexpr const char* kBreakTime = "break_time";          // per joint [s], -1 w
 constexpr const char* kBreakMode = "break_mode";          // per joint: 0 intact, 1 I, 2 II, 3 mixed, 4 pre-existing
 constexpr const char* kSlip = "joint_slip";               // 2 per joint (for restarts)
 constexpr const char* kJointWork = "joint_work";          // per joint: traction work [J/m]
+constexpr const char* kJointShift = "joint_shift";        // 4 per joint, implicit intact joints: release offsets [m]
 constexpr const char* kAperture = "aperture";            // per fracture segment, coupled runs [m]
 constexpr const char* kFractureFluid = "fracture_fluid";  // per fracture node, coupled runs: fluid held [m^2]
 constexpr const char* kBoundaryForce = "boundary_force";  // 2 per mechanical [[boundary]] entry: reaction [N/m]

@@ -35,7 +35,7 @@ bool built_with_cuda();
 bool known_field(const std::string& f) {
   using namespace schema;
   for (const char* k : {kPorePressure, kFracturePressure, kDisplacementX, kDisplacementY, kVelocityX, kVelocityY,
-                        kStressXX, kStressYY, kStressXY, kDamage, kBreakTime, kBreakMode, kSlip, kJointWork,
+                        kStressXX, kStressYY, kStressXY, kDamage, kBreakTime, kBreakMode, kSlip, kJointWork, kJointShift,
                         kAperture, kFractureFluid, kBoundaryForce, kQuasiStatic})
     if (f == k) return true;
   return false;

@@ -120,6 +120,49 @@ void set_joints(const Model& m, MechanicsSetup& s) {
   }
 }
 
+/// Implicit intact joints: the corners of each mesh vertex with a joint end, and the ends there. A joint
+/// whose vertex has more than kMaxFan corners stays explicit (counted in fan_fallback).
+void set_vertex_groups(const Model& m, MechanicsSetup& s) {
+  const idx nv = m.n_vertices(), nc = 3 * m.n_triangles(), nj = m.n_joints();
+  std::vector<idx> count(nv + 1, 0);
+  for (idx c = 0; c < nc; ++c) ++count[m.tri_vertex[c] + 1];
+  for (idx v = 0; v < nv; ++v) count[v + 1] += count[v];
+  s.j_implicit.assign(nj, 0);
+  for (idx j = 0; j < nj; ++j) {
+    if (static_cast<JointKind>(m.joint_kind[j]) == JointKind::Fracture) continue;
+    const idx va = m.tri_vertex[s.j_corner[4 * j]], vb = m.tri_vertex[s.j_corner[4 * j + 1]];
+    const bool small = count[va + 1] - count[va] <= joints::kMaxFan && count[vb + 1] - count[vb] <= joints::kMaxFan;
+    s.j_implicit[j] = small;
+    s.fan_fallback += !small;
+  }
+  // Vertices with an implicit end, in vertex order; their corners in slot order.
+  std::vector<std::vector<idx>> ends(nv);
+  for (idx j = 0; j < nj; ++j)
+    if (s.j_implicit[j])
+      for (int e = 0; e < 2; ++e) ends[m.tri_vertex[s.j_corner[4 * j + e]]].push_back(2 * j + e);
+  std::vector<std::vector<idx>> corners(nv);
+  for (idx c = 0; c < nc; ++c)
+    if (!ends[m.tri_vertex[c]].empty()) corners[m.tri_vertex[c]].push_back(c);
+  s.v_corner_begin = {0};
+  s.v_end_begin = {0};
+  for (idx v = 0; v < nv; ++v) {
+    if (ends[v].empty()) continue;
+    const auto& cs = corners[v];
+    auto local = [&](idx c) {
+      return static_cast<std::int8_t>(std::find(cs.begin(), cs.end(), c) - cs.begin());
+    };
+    for (idx code : ends[v]) {
+      const idx j = code / 2, e = code % 2;  // end 0: a0 and b1; end 1: a1 and b0
+      s.v_end.push_back(code);
+      s.v_end_local.push_back(local(s.j_corner[4 * j + e]));
+      s.v_end_local.push_back(local(s.j_corner[4 * j + 3 - e]));
+    }
+    s.v_corner.insert(s.v_corner.end(), cs.begin(), cs.end());
+    s.v_corner_begin.push_back(static_cast<idx>(s.v_corner.size()));
+    s.v_end_begin.push_back(static_cast<idx>(s.v_end.size()));
+  }
+}
+
 /// Largest joint (and free-surface contact) frequency^2: springs kn L0 / 2 per end (kn = penalty E / L0)
 /// join corner pairs; every corner sits on two edges. Gershgorin on M^-1/2 K M^-1/2: row sums
 /// k (1/m_i + 1/sqrt(m_i m_j)).
@@ -128,6 +171,8 @@ real joint_omega2(const Model& m, const MechanicsSetup& s) {
   const real k_end = 0.5 * p.joint_penalty * p.young_modulus;
   std::vector<real> row(3 * static_cast<std::size_t>(m.n_triangles()), 0.0);
   for (idx j = 0; j < m.n_joints(); ++j) {
+    // An implicit joint that cannot break is never explicit: it leaves the bound to the vertex solve.
+    if (!s.j_implicit.empty() && s.j_implicit[j] && !p.physics.fracturing) continue;
     const real ma = s.mass[m.joint_tri[2 * j]], mb = s.mass[m.joint_tri[2 * j + 1]];
     for (int end = 0; end < 2; ++end) {
       const idx a = s.j_corner[4 * j + end], b = s.j_corner[4 * j + 3 - end];
@@ -245,6 +290,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   s.adaptive_damping = p.quasi_static && p.mass_damping < 0;
   s.mass_damping = p.mass_damping >= 0 ? p.mass_damping : 0.0;
   set_joints(m, s);
+  if (p.intact_penalty > 0) set_vertex_groups(m, s);
   const real omega_j2 = joint_omega2(m, s);
   check_softening(m, s);
   set_boundary(m, sxx0, syy0, sxy0, s);
@@ -262,7 +308,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   // less alpha p0, equals it (eq 25).
   const real p_eff = p.physics.pore_flow ? p.biot_coefficient * p.initial_pore_pressure : 0.0;
   s.material = {E / (1 + nu), E / ((1 + nu) * (1 - 2 * nu)), eta, sxx0 + p_eff, syy0 + p_eff, sxy0};
-  s.loading = {sxx0, syy0, sxy0, p.joint_penalty, E, eta / G};
+  s.loading = {sxx0, syy0, sxy0, p.joint_penalty, E, eta / G, p.intact_penalty};
   if (s.adaptive_damping) {
     s.damping_ratio = kLowModeDampingRatio;
     s.omega_cap = kLowModeCap * omega;

@@ -144,6 +144,11 @@ struct MechanicsSetup {
   std::vector<real> j_length0, j_damage, j_break_time;
   std::vector<std::int8_t> j_material, j_mode;
   std::vector<joints::JointMaterial> materials;  // 0 rock, 1 + path, 1 + paths + fracture
+  // Implicit intact joints (joints::implicit_solve): which joints, and the vertex groups of their corners.
+  std::vector<std::int8_t> j_implicit;
+  std::vector<idx> v_corner_begin, v_corner, v_end_begin, v_end;
+  std::vector<std::int8_t> v_end_local;
+  idx fan_fallback = 0;            // joints left explicit: a vertex of theirs has more than kMaxFan corners
   mechanics::Material material;
   joints::Loading loading;
   real gravity_y = 0;              // body acceleration [m/s^2]
@@ -181,6 +186,10 @@ struct MechanicsState {
   Array<idx, B> j_segment;    // 1 per joint: the fracture segment on it when coupled, else -1
   // Adaptive (quasi-static) damping: initial positions, and the velocities before a measured step.
   Array<real, B> x_ref, y_ref, vx_before, vy_before;
+  // Implicit intact joints: joint flags, release offsets, the springs of the step, the vertex groups.
+  Array<std::int8_t, B> j_implicit, v_end_local;
+  Array<real, B> j_shift, j_spring;
+  Array<idx, B> v_corner_begin, v_corner, v_end_begin, v_end;
   idx searched_broken = -1;  // broken joints at the last search
   long long searches = 0;
 
@@ -210,6 +219,17 @@ struct MechanicsState {
         materials("mechanics", s.materials),
         area_prev("mechanics", s.area0),
         volume_rate("mechanics", static_cast<idx>(s.area0.size())) {
+    if (!s.j_implicit.empty()) {
+      const idx nj = static_cast<idx>(s.j_length0.size());
+      j_implicit = Array<std::int8_t, B>("mechanics", s.j_implicit);
+      j_shift = Array<real, B>("mechanics", 4 * nj);
+      j_spring = Array<real, B>("mechanics", 6 * nj);
+      v_corner_begin = Array<idx, B>("mechanics", s.v_corner_begin);
+      v_corner = Array<idx, B>("mechanics", s.v_corner);
+      v_end_begin = Array<idx, B>("mechanics", s.v_end_begin);
+      v_end = Array<idx, B>("mechanics", s.v_end);
+      v_end_local = Array<std::int8_t, B>("mechanics", s.v_end_local);
+    }
     if (!s.adaptive_damping) return;
     x_ref = Array<real, B>("mechanics", s.x0);
     y_ref = Array<real, B>("mechanics", s.y0);
@@ -227,8 +247,13 @@ struct MechanicsState {
     return {c_tri_row.cspan(), c_row_begin.cspan(), c_slot.cspan(), c_force.cspan()};
   }
   joints::JointView joints() {
-    return {j_length0.size(), j_corner.cspan(), j_length0.cspan(), j_material.cspan(), j_damage.span(),
-            j_slip.span(),     j_break_time.span(), j_work.span(), j_mode.span()};
+    return {j_length0.size(), j_corner.cspan(),   j_length0.cspan(), j_material.cspan(), j_damage.span(),
+            j_slip.span(),     j_break_time.span(), j_work.span(),     j_mode.span(),      j_implicit.cspan(),
+            j_shift.span(),    j_spring.span()};
+  }
+  joints::VertexView vertices() const {
+    return {v_corner_begin.size() > 0 ? v_corner_begin.size() - 1 : 0, v_corner_begin.cspan(), v_corner.cspan(),
+            v_end_begin.cspan(), v_end.cspan(), v_end_local.cspan()};
   }
 };
 

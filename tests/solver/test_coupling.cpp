@@ -1,8 +1,11 @@
 // Hydro-mechanical coupling (eq 11, 25-26): undrained response and consolidation on a column.
 #include <gtest/gtest.h>
 
+#include <Eigen/Sparse>
 #include <cmath>
+#include <numeric>
 #include <string>
+#include <vector>
 
 #include "backend/array.hpp"
 #include "model.hpp"
@@ -61,6 +64,95 @@ TEST(Coupling, UndrainedLoadGivesTheSkemptonPressureP0) {
   EXPECT_NEAR(top / n, ref, 0.03 * ref);
 }
 
+namespace {
+/// Static small-strain plane-strain FE solution of a model's own mesh (CST, one node per group of corners
+/// joined by non-fracture joints), every boundary vertex fixed, pressure p on the pre-existing fractures'
+/// faces: the opening at the origin (upper minus lower corner), the static answer the coupled solver must
+/// settle to on that mesh.
+double static_fe_opening(const Model& m, double p, double E, double nu) {
+  const idx nc = 3 * m.n_triangles();
+  std::vector<idx> root(nc);
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](idx c) {
+    while (root[c] != c) c = root[c] = root[root[c]];
+    return c;
+  };
+  auto corner = [&](idx j, int side, int k) { return 3 * m.joint_tri[2 * j + side] + (m.joint_edge[2 * j + side] + k) % 3; };
+  for (idx j = 0; j < m.n_joints(); ++j)
+    if (static_cast<JointKind>(m.joint_kind[j]) != JointKind::Fracture) {
+      root[find(corner(j, 0, 0))] = find(corner(j, 1, 1));
+      root[find(corner(j, 0, 1))] = find(corner(j, 1, 0));
+    }
+  std::vector<idx> node(nc, -1);
+  idx nn = 0;
+  for (idx c = 0; c < nc; ++c)
+    if (node[find(c)] < 0) node[find(c)] = nn++;
+  for (idx c = 0; c < nc; ++c) node[c] = node[find(c)];
+  std::vector<bool> fixed(nn, false);
+  for (idx b = 0; b < m.n_bedges(); ++b)
+    for (int k = 0; k < 2; ++k) fixed[node[3 * m.bedge_tri[b] + (m.bedge_edge[b] + k) % 3]] = true;
+  const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), G = E / (2 * (1 + nu));
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(2 * nn);
+  for (idx e = 0; e < m.n_triangles(); ++e) {
+    double x[3], y[3];
+    for (int i = 0; i < 3; ++i) {
+      x[i] = m.vx[m.tri_vertex[3 * e + i]];
+      y[i] = m.vy[m.tri_vertex[3 * e + i]];
+    }
+    const double a2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    Eigen::Matrix<double, 3, 6> B = Eigen::Matrix<double, 3, 6>::Zero();
+    for (int i = 0; i < 3; ++i) {
+      const double dx = (y[(i + 1) % 3] - y[(i + 2) % 3]) / a2, dy = (x[(i + 2) % 3] - x[(i + 1) % 3]) / a2;
+      B(0, 2 * i) = dx;
+      B(1, 2 * i + 1) = dy;
+      B(2, 2 * i) = dy;
+      B(2, 2 * i + 1) = dx;
+    }
+    Eigen::Matrix3d C;
+    C << lam + 2 * G, lam, 0, lam, lam + 2 * G, 0, 0, 0, G;
+    const Eigen::Matrix<double, 6, 6> K = 0.5 * a2 * B.transpose() * C * B;
+    for (int i = 0; i < 6; ++i)
+      for (int k = 0; k < 6; ++k) {
+        const idx r = 2 * node[3 * e + i / 2] + i % 2, c = 2 * node[3 * e + k / 2] + k % 2;
+        if (!fixed[r / 2] && !fixed[c / 2]) trip.emplace_back(r, c, K(i, k));
+      }
+  }
+  for (idx j = 0; j < m.n_joints(); ++j) {
+    if (static_cast<JointKind>(m.joint_kind[j]) != JointKind::Fracture) continue;
+    for (int side = 0; side < 2; ++side) {  // p L / 2 on each corner of the face, along its outward normal
+      const idx c0 = corner(j, side, 0), c1 = corner(j, side, 1);
+      const double dx = m.vx[m.tri_vertex[c1]] - m.vx[m.tri_vertex[c0]], dy = m.vy[m.tri_vertex[c1]] - m.vy[m.tri_vertex[c0]];
+      for (idx c : {c0, c1}) {  // counter-clockwise edge: outward normal (dy, -dx); the pressure pushes inward
+        f[2 * node[c]] -= 0.5 * p * dy;
+        f[2 * node[c] + 1] += 0.5 * p * dx;
+      }
+    }
+  }
+  for (idx n = 0; n < nn; ++n)
+    if (fixed[n]) {
+      trip.emplace_back(2 * n, 2 * n, 1.0);
+      trip.emplace_back(2 * n + 1, 2 * n + 1, 1.0);
+      f[2 * n] = f[2 * n + 1] = 0;
+    }
+  Eigen::SparseMatrix<double> K(2 * nn, 2 * nn);
+  K.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(K);
+  const Eigen::VectorXd u = solver.solve(f);
+  double up = 0, down = 0;
+  for (idx e = 0; e < m.n_triangles(); ++e) {
+    double cy = 0;
+    for (int k = 0; k < 3; ++k) cy += m.vy[m.tri_vertex[3 * e + k]] / 3;
+    for (int k = 0; k < 3; ++k) {
+      const idx v = m.tri_vertex[3 * e + k];
+      if (std::hypot(m.vx[v], m.vy[v]) > 1e-9) continue;
+      (cy > 0 ? up : down) = u[2 * node[3 * e + k] + 1];
+    }
+  }
+  return up - down;
+}
+}  // namespace
+
 TEST(Coupling, PressurizedStaticCrackOpensAsSneddonsEllipse) {
   // A pre-existing crack of half-length c = 0.1 m in a 2 x 2 m block (edges fixed), filled by an injection
   // at its centre: the fracture pressure pushes the faces apart (eq 23), the aperture follows the opening
@@ -112,11 +204,15 @@ TEST(Coupling, PressurizedStaticCrackOpensAsSneddonsEllipse) {
   ASSERT_GT(nu, 0);
   ASSERT_GT(nd, 0);
   const double w = up / nu - down / nd, ref = 4 * (1 - 0.04) * p0 * 0.1 / 10e9;
-  std::printf("Sneddon: p = %.4g Pa (range %.4g..%.4g), centre opening %.4g m vs %.4g m (%+.2f%%)\n", p0, pmin, pmax,
-              w, ref, 100 * (w / ref - 1));
+  const double fe = static_fe_opening(m, p0, 10e9, 0.2);
+  std::printf("Sneddon: p = %.4g Pa (range %.4g..%.4g), centre opening %.4g m; static FE of the mesh %.4g m "
+              "(%+.2f%%); Sneddon %.4g m (%+.2f%%, the mesh's own error %+.2f%%)\n",
+              p0, pmin, pmax, w, fe, 100 * (w / fe - 1), ref, 100 * (w / ref - 1), 100 * (fe / ref - 1));
   EXPECT_GT(p0, 1e4);
   EXPECT_LT(pmax - pmin, 0.02 * p0);
-  EXPECT_NEAR(w, ref, 0.05 * ref);
+  // The coupled run settles to the static answer of its mesh (the pressure's 1 % spread aside); that answer
+  // is 7 % below Sneddon at c / 10 along the crack (docs/verification.md: -4.7 % at c / 40).
+  EXPECT_NEAR(w, fe, 0.02 * fe);
 }
 
 namespace {
@@ -241,6 +337,7 @@ TEST(Coupling, PoreFlowFasterThanTheSolidIsSubcycledAndAgreesWithAnUnsubcycledRu
   for (int stiff = 0; stiff < 2; ++stiff) {
     std::string s = column("2e-10", 0.5);
     if (stiff) s.replace(s.find("joint_penalty = 1000.0"), 22, "joint_penalty = 4000.0");
+    s.replace(s.find("joint_penalty"), 0, "intact_joints = \"explicit\"\n");  // the penalty sets the solid's step
     const Model m = test::grid_model(s, 2, 20);
     const std::string dir = test::temp_dir();
     const RunOptions o = test::written_model(m, dir);

@@ -193,12 +193,7 @@ struct Block {
   }
   void steps(int n, double dt) {
     auto& me = *st;
-    for (int i = 0; i < n; ++i) {
-      joints::forces(Cpu{}, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
-                     su.loading, 0.0, dt, me.j_force.span());
-      mechanics::step(Cpu{}, me.triangles(), me.boundary(), me.j_force.cspan(), me.gather(), {}, su.material, su.gravity_y,
-                      su.mass_damping, dt);
-    }
+    for (int i = 0; i < n; ++i) step_solid(Cpu{}, me, su, {}, {}, su.mass_damping, 0.0, dt);
   }
   /// Leapfrog energy at step n: 1/2 v(n-1/2).M v(n+1/2) + elastic energy at x(n), which the scheme conserves
   /// exactly for a linear undamped system. Takes one step of size dt.
@@ -408,10 +403,10 @@ double mean_over(const Model& m, const std::vector<double>& corner_field, P pick
 
 /// Tip deflection of a clamped cantilever (L = 0.625 m, h = 0.125 m) under an end shear load, by damped
 /// dynamics (mass damping near critical for the first mode).
-double cantilever_tip(double penalty, double* reference) {
+double cantilever_tip(const std::string& joints, double* reference) {
   const double L = 0.625, h = 0.125, tau = 1e5;  // end shear traction [Pa]
   const std::string s = mech_scene(
-      "[mechanics]\nmass_damping = 1000.0\njoint_penalty = " + std::to_string(penalty) +
+      "[mechanics]\nmass_damping = 1000.0\n" + joints +
           "\n[[boundary]]\nside = \"left\"\nfix_x = true\nfix_y = true\n[[boundary]]\nside = \"right\"\n"
           "traction = [0.0, -1e5]\n[time]\nend = 0.016\noutput_interval = 0.002\n",
       "0.0, 0.0, 0.625, 0.125");
@@ -432,13 +427,21 @@ double cantilever_tip(double penalty, double* reference) {
 }  // namespace
 
 TEST(MechanicsModule, DampedCantileverComesToRestAtTheBeamTheoryDeflection) {
+  // Explicit intact joints add a compliance ~ 1/p: at p = 100 the tip is within 5 % of Timoshenko, at 10
+  // softer. The implicit default must give their p -> infinity limit (Richardson from p = 10 and 100):
+  // the CST mesh's own answer, which locks in bending (docs/verification.md: -5.9 % here, -3.6 % at 80 x 16).
   double ref = 0;
-  const double stiff = cantilever_tip(100, &ref);
-  const double soft = cantilever_tip(10, &ref);
-  std::printf("cantilever tip: %.5g m with joint_penalty 100 (%+.2f%%), %.5g m with 10 (%+.2f%%); Timoshenko %.5g m\n",
-              stiff, 100 * (stiff / ref - 1), soft, 100 * (soft / ref - 1), ref);
+  const double stiff = cantilever_tip("intact_joints = \"explicit\"\njoint_penalty = 100.0", &ref);
+  const double soft = cantilever_tip("intact_joints = \"explicit\"\njoint_penalty = 10.0", &ref);
+  const double implicit = cantilever_tip("", &ref);
+  const double limit = (100 * stiff - 10 * soft) / 90;
+  std::printf("cantilever tip: %.5g m with explicit joint_penalty 100 (%+.2f%%), %.5g m with 10 (%+.2f%%), their "
+              "p -> inf limit %.5g m (%+.2f%%); implicit %.5g m (%+.2f%%); Timoshenko %.5g m\n",
+              stiff, 100 * (stiff / ref - 1), soft, 100 * (soft / ref - 1), limit, 100 * (limit / ref - 1), implicit,
+              100 * (implicit / ref - 1), ref);
   EXPECT_NEAR(stiff, ref, 0.05 * ref);
-  EXPECT_GT(soft, stiff);  // joints add compliance
+  EXPECT_GT(soft, stiff);  // explicit joints add compliance
+  EXPECT_NEAR(implicit, limit, 0.005 * limit);
 }
 
 TEST(MechanicsModule, TensionBarBreaksAtTheStrengthAndDissipatesTheFractureEnergy) {
@@ -620,8 +623,15 @@ LoadedBlock load_block(const std::string& mechanics, double t_end, double interv
   run_cpu(m, o);
   for (long long i = 0; i < test::output_count(b.results); ++i) {
     b.t.push_back(test::output_time(b.results, i));
-    b.uy.push_back(-mean_over(m, test::output_field(b.results, i, schema::kDisplacementY),
-                              [](double, double cy) { return cy > 1.95; }));
+    const auto uy = test::output_field(b.results, i, schema::kDisplacementY);
+    double top = 0;
+    int n = 0;
+    for (std::size_t c = 0; c < uy.size(); ++c)
+      if (m.vy[m.tri_vertex[c]] > 2.0 - 1e-9) {  // the corners on the loaded edge
+        top -= uy[c];
+        ++n;
+      }
+    b.uy.push_back(top / n);
   }
   return b;
 }
@@ -644,7 +654,7 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   const std::size_t i2 = at(q, 2 * T1), i8 = at(q, 8 * T1);
   const double ratio8 = test::output_field(q.results, static_cast<long long>(i8), schema::kQuasiStatic)[2];
   std::printf("block: last omega_1 estimate %.4g 1/s; T1 %.3g ms (elastic column %.3g ms); top %.5g mm at 2 T1, settled %.5g mm "
-              "(%+.2f%% of it), elasticity %.5g mm (%+.1f%%: the joints' compliance); unbalanced-force ratio %.2g at "
+              "(%+.2f%% of it), elasticity %.5g mm (%+.2f%%); unbalanced-force ratio %.2g at "
               "8 T1, %.2g at the end; kinetic/strain energy %.2g\n",
               omega1, 1e3 * T1, 1e3 * t1_elastic, 1e3 * q.uy[i2], 1e3 * settled, 100 * (q.uy[i2] / settled - 1),
               1e3 * elastic, 100 * (settled / elastic - 1), ratio8,
@@ -655,6 +665,7 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   for (std::size_t i = i2; i < q.uy.size(); ++i) EXPECT_NEAR(q.uy[i], settled, 0.01 * settled) << q.t[i];
   EXPECT_LE(ratio8, 1e-5);
   EXPECT_LT(test::summary_value(q.results, "kinetic_energy_ratio"), 1e-6);
+  EXPECT_NEAR(settled, elastic, 0.01 * elastic);  // the implicit intact joints add no compliance
 
   // The dynamic regime, same defaults otherwise, still rings at 2 T1.
   const LoadedBlock d = load_block("regime = \"dynamic\"\n", 2.5 * T1, T1 / 8);

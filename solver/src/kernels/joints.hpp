@@ -34,14 +34,18 @@ struct LawParams {
 };
 
 /// Softening measure of one end (eq of docs/theory.md): sqrt(o^2 + s^2), o and s the openings past the
-/// peak normalised by the softening lengths of mode I and mode II; 1 = fully softened.
-HFDEM_HD inline void softening(const EndInput& in, const LawParams& p, const JointMaterial& m, real& o_r, real& s_r) {
+/// peak normalised by the softening lengths of mode I and mode II; 1 = fully softened. `k_peak` is the
+/// stiffness the joint had before its peak (the released law of an implicit joint: its softening branch
+/// keeps G = the area under the whole curve); 0: kn, the same law throughout.
+HFDEM_HD inline void softening(const EndInput& in, const LawParams& p, const JointMaterial& m, real& o_r, real& s_r,
+                               real k_peak = 0) {
   const real o = in.sn0 / p.kn + in.dn;  // total opening: traction kn*o
   const real st = in.tau0 / p.kt + in.dt;
   const real sn_el = p.kn * o;
   const real fs = m.cohesion + (sn_el < 0 ? -sn_el * m.tan_phi : 0.0);
-  const real onp = m.tensile / p.kn, onc = 2 * m.g1 / fmax(m.tensile, 1e-300);
-  const real otp = fs / p.kt, otc = 2 * m.g2 / fmax(fs, 1e-300);
+  const real kp = k_peak > 0 ? k_peak : p.kn;
+  const real onp = m.tensile / p.kn, onc = 2 * m.g1 / fmax(m.tensile, 1e-300) + onp - m.tensile / kp;
+  const real otp = fs / p.kt, otc = 2 * m.g2 / fmax(fs, 1e-300) + otp - fs / kp;
   o_r = (o > onp) ? (onc > onp ? (o - onp) / (onc - onp) : 1.0) : 0.0;
   s_r = (fabs(st) > otp) ? (otc > otp ? (fabs(st) - otp) / (otc - otp) : 1.0) : 0.0;
 }
@@ -86,6 +90,11 @@ struct JointView {
   Span<const std::int8_t> material;  // index into the material table
   Span<real> damage, slip, break_time, work;  // slip: 2 per joint; work: traction work per unit thickness [J/m]
   Span<std::int8_t> mode;          // BreakMode
+  // Implicit intact joints (Loading::intact_penalty > 0); empty otherwise.
+  Span<const std::int8_t> implicit;  // 1 per joint: its ends go to the vertex solve while intact
+  Span<real> shift;                // 4 per joint: opening and slip offsets of each end since its release
+  Span<real> spring;               // 6 per joint: per end the spring kn L / 2 left to the vertex solve (0: none)
+                                   // and the gap x_b - x_a, y_b - y_a at the step's start
 };
 
 struct Loading {
@@ -93,6 +102,8 @@ struct Loading {
   real penalty = 10;                  // joint stiffness kn = kt = penalty * E / L0
   real young = 0;
   real beta = 0;                      // stiffness-proportional damping eta / G [s] (intact joints)
+  real intact_penalty = 0;            // > 0: intact joints marked implicit have kn = this * E / L0, in the
+                                      // vertex solve; released (damage > 0) they go on at `penalty`
 };
 
 /// Forces of every joint on its four corners into `force` (8 per joint), damage and breakage at time t.
@@ -121,29 +132,57 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     const real nx = ty, ny = -tx;
     const JointMaterial mat = table[j.material[k]];
     const real kn = ld.penalty * ld.young / j.length0[k];
-    const LawParams p{kn, kn, ld.beta * kn};
+    // Implicit intact joints: stiffness ki while intact (the vertex solve integrates it), then kn from the
+    // traction they carried at release on (the shift keeps the force continuous; docs/numerics.md).
+    const bool imp = ld.intact_penalty > 0 && j.implicit.size > 0 && j.implicit[k];
+    const real ki = imp ? ld.intact_penalty * ld.young / j.length0[k] : kn;
+    real damage = j.damage[k];
+    bool released = !imp || damage > 0;
+    LawParams p = released ? LawParams{kn, kn, ld.beta * kn} : LawParams{ki, ki, ld.beta * ki};
+    const real k_peak = imp ? ki : 0.0;
     const real sn0 = nx * (ld.sxx0 * nx + ld.sxy0 * ny) + ny * (ld.sxy0 * nx + ld.syy0 * ny);
     const real tau0 = tx * (ld.sxx0 * nx + ld.sxy0 * ny) + ty * (ld.sxy0 * nx + ld.syy0 * ny);
     const idx na[2] = {a0, a1}, nb[2] = {b1, b0};
     EndInput in[2];
+    real gap[4];
     for (int i = 0; i < 2; ++i) {
       const real gx = x[nb[i]] - x[na[i]], gy = y[nb[i]] - y[na[i]];
       const real wx = vx[nb[i]] - vx[na[i]], wy = vy[nb[i]] - vy[na[i]];
       in[i] = {gx * nx + gy * ny, gx * tx + gy * ty, wx * nx + wy * ny, wx * tx + wy * ty, sn0, tau0};
+      gap[2 * i] = gx;
+      gap[2 * i + 1] = gy;
+      if (imp && released) {
+        in[i].dn -= j.shift[4 * k + 2 * i];
+        in[i].dt -= j.shift[4 * k + 2 * i + 1];
+      }
     }
-    real damage = j.damage[k];
     const bool was_broken = damage >= 1;
     if (!was_broken) {
       real d = damage, om = 0, sm = 0;
-      for (int i = 0; i < 2; ++i) {
-        real o_r, s_r;
-        softening(in[i], p, mat, o_r, s_r);
-        const real di = sqrt(o_r * o_r + s_r * s_r);
-        if (di > d) {
-          d = di;
-          om = o_r;
-          sm = s_r;
+      auto measure = [&]() {
+        for (int i = 0; i < 2; ++i) {
+          real o_r, s_r;
+          softening(in[i], p, mat, o_r, s_r, k_peak);
+          const real di = sqrt(o_r * o_r + s_r * s_r);
+          if (di > d) {
+            d = di;
+            om = o_r;
+            sm = s_r;
+          }
         }
+      };
+      measure();
+      if (!released && d > 0) {  // release: offsets such that kn (o - shift) is the traction ki o of now
+        for (int i = 0; i < 2; ++i) {
+          const real sh_n = in[i].dn * (1 - ki / kn), sh_t = in[i].dt * (1 - ki / kn);
+          j.shift[4 * k + 2 * i] = sh_n;
+          j.shift[4 * k + 2 * i + 1] = sh_t;
+          in[i].dn -= sh_n;
+          in[i].dt -= sh_t;
+        }
+        released = true;
+        p = LawParams{kn, kn, ld.beta * kn};
+        measure();
       }
       if (d >= 1) {
         d = 1;
@@ -155,6 +194,12 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       damage = d;
       j.damage[k] = d;
     }
+    if (imp)  // what the vertex solve integrates this step
+      for (int i = 0; i < 2; ++i) {
+        j.spring[6 * k + 3 * i] = released ? 0.0 : ki * 0.5 * len;
+        j.spring[6 * k + 3 * i + 1] = gap[2 * i];
+        j.spring[6 * k + 3 * i + 2] = gap[2 * i + 1];
+      }
     real sn[2], tau[2];
     for (int i = 0; i < 2; ++i) {
       if (damage >= 1) {
@@ -166,6 +211,22 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       }
     }
     const real half = 0.5 * len;
+    real vis = damage < 1 ? p.visc : 0.0;  // viscous part of the intact traction
+    real sn_el[2] = {sn[0], sn[1]}, tau_el[2] = {tau[0], tau[1]};
+    if (!released) {  // the vertex solve applies the spring and its viscosity; the in-situ part stays here
+      for (int i = 0; i < 2; ++i) {
+        sn_el[i] = sn[i] - vis * in[i].rn;
+        tau_el[i] = tau[i] - vis * in[i].rt;
+        sn[i] = sn0;
+        tau[i] = tau0;
+      }
+      vis = 0;
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        sn_el[i] -= vis * in[i].rn;
+        tau_el[i] -= vis * in[i].rt;
+      }
+    }
     const bool wet = fluid.end_node.size > 0 && damage >= 1;
     real pf[2] = {0, 0};
     for (int i = 0; i < 2; ++i) {
@@ -185,7 +246,7 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       force[8 * k + 2 * i + 1] = fy + drag * ty;
       force[8 * k + 4 + 2 * (1 - i)] = -fx + drag * tx;
       force[8 * k + 4 + 2 * (1 - i) + 1] = -fy + drag * ty;
-      w += half * ((sn[i] - p.visc * in[i].rn * (damage < 1)) * in[i].rn + (tau[i] - p.visc * in[i].rt * (damage < 1)) * in[i].rt);
+      w += half * (sn_el[i] * in[i].rn + tau_el[i] * in[i].rt);
     }
     j.work[k] += dt * w;
   });
@@ -203,13 +264,19 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
     if (!(len > 0)) len = j.length0[k];
     const real tx = (ex1 - ex0) / len, ty = (ey1 - ey0) / len, nx = ty, ny = -tx;
     const JointMaterial mat = table[j.material[k]];
-    const real kn = ld.penalty * ld.young / j.length0[k];
+    const bool imp = ld.intact_penalty > 0 && j.implicit.size > 0 && j.implicit[k];
+    const bool intact_imp = imp && j.damage[k] == 0;
+    const real kn = (intact_imp ? ld.intact_penalty : ld.penalty) * ld.young / j.length0[k];
     const LawParams p{kn, kn, 0};
     const idx na[2] = {a0, a1}, nb[2] = {b1, b0};
     real e = 0;
     for (int i = 0; i < 2; ++i) {
       const real gx = x[nb[i]] - x[na[i]], gy = y[nb[i]] - y[na[i]];
-      const EndInput in{gx * nx + gy * ny, gx * tx + gy * ty, 0, 0, 0, 0};
+      EndInput in{gx * nx + gy * ny, gx * tx + gy * ty, 0, 0, 0, 0};
+      if (imp && !intact_imp) {
+        in.dn -= j.shift[4 * k + 2 * i];
+        in.dt -= j.shift[4 * k + 2 * i + 1];
+      }
       real sn, tau;
       if (j.damage[k] >= 1) {
         real s = j.slip[2 * k + i];
@@ -220,6 +287,93 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
       e += 0.25 * len * (sn * sn + tau * tau) / kn;
     }
     return e;
+  });
+}
+
+/// Mesh vertices whose corners implicit intact joints tie: per vertex its corner slots and the joint ends
+/// there (code 2 joint + end; end 0 joins corners a0 and b1, end 1 a1 and b0), with the local index of
+/// each end's two corners in the vertex's list.
+struct VertexView {
+  idx count = 0;
+  Span<const idx> corner_begin, corner;  // count + 1; corner slots
+  Span<const idx> end_begin, end;        // count + 1; end codes
+  Span<const std::int8_t> end_local;     // 2 per end entry
+};
+constexpr int kMaxFan = 16;  // corners per vertex the solve takes; joints at larger fans stay explicit
+
+/// The vertex solve of the implicit intact joints, after the triangles' explicit step (which left v* and
+/// x* = x + dt v*): the ends' springs k (and their viscosity beta k) act at the step's end,
+/// (M + (dt^2 + dt beta) L) v = M v* + dt k g over the corners of each vertex, L the springs' Laplacian
+/// and g the gaps at the step's start; then x = x* + dt (v - v*). A constrained direction is left as is
+/// (every corner of a vertex shares the vertex's constraint).
+template <class B>
+void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, Span<real> vy, Span<const real> mass,
+                    Span<const idx> bc, Span<const std::int8_t> fix, Span<const real> spring, real beta, real dt) {
+  forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
+    const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
+    const idx q0 = v.end_begin[i], nq = v.end_begin[i + 1] - q0;
+    bool any = false;
+    for (idx q = 0; q < nq; ++q) any = any || spring[3 * v.end[q0 + q]] > 0;
+    if (!any || n < 2 || n > kMaxFan) return;
+    const idx first = v.corner[c0];
+    const idx r = bc[first / 3];
+    const std::int8_t f = r >= 0 ? fix[3 * r + first % 3] : 0;
+    if (f == 3) return;
+    real a[kMaxFan * kMaxFan], bx[kMaxFan], by[kMaxFan];
+    for (idx p = 0; p < n * n; ++p) a[p] = 0;
+    for (idx p = 0; p < n; ++p) {
+      const idx c = v.corner[c0 + p];
+      const real m = mass[c / 3];
+      a[p * n + p] = m;
+      bx[p] = m * vx[c];
+      by[p] = m * vy[c];
+    }
+    const real s = dt * dt + dt * beta;
+    for (idx q = 0; q < nq; ++q) {
+      const idx code = v.end[q0 + q];
+      const real k = spring[3 * code];
+      if (!(k > 0)) continue;
+      const int la = v.end_local[2 * (q0 + q)], lb = v.end_local[2 * (q0 + q) + 1];
+      a[la * n + la] += s * k;
+      a[lb * n + lb] += s * k;
+      a[la * n + lb] -= s * k;
+      a[lb * n + la] -= s * k;
+      const real gx = spring[3 * code + 1], gy = spring[3 * code + 2];
+      bx[la] += dt * k * gx;
+      bx[lb] -= dt * k * gx;
+      by[la] += dt * k * gy;
+      by[lb] -= dt * k * gy;
+    }
+    // Cholesky a = L L^T in place (lower triangle), then two triangular solves per direction.
+    for (idx c = 0; c < n; ++c) {
+      real d = a[c * n + c];
+      for (idx k = 0; k < c; ++k) d -= a[c * n + k] * a[c * n + k];
+      d = sqrt(d);
+      a[c * n + c] = d;
+      for (idx r2 = c + 1; r2 < n; ++r2) {
+        real o = a[r2 * n + c];
+        for (idx k = 0; k < c; ++k) o -= a[r2 * n + k] * a[c * n + k];
+        a[r2 * n + c] = o / d;
+      }
+    }
+    for (int dir = 0; dir < 2; ++dir) {
+      if (f & (1 << dir)) continue;
+      real* b = dir == 0 ? bx : by;
+      for (idx r2 = 0; r2 < n; ++r2) {
+        for (idx k = 0; k < r2; ++k) b[r2] -= a[r2 * n + k] * b[k];
+        b[r2] /= a[r2 * n + r2];
+      }
+      for (idx r2 = n - 1; r2 >= 0; --r2) {
+        for (idx k = r2 + 1; k < n; ++k) b[r2] -= a[k * n + r2] * b[k];
+        b[r2] /= a[r2 * n + r2];
+      }
+      Span<real> pos = dir == 0 ? x : y, vel = dir == 0 ? vx : vy;
+      for (idx p = 0; p < n; ++p) {
+        const idx c = v.corner[c0 + p];
+        pos[c] += dt * (b[p] - vel[c]);
+        vel[c] = b[p];
+      }
+    }
   });
 }
 

@@ -107,6 +107,7 @@ void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
   f[schema::kBreakMode] = std::vector<double>(mode.begin(), mode.end());
   f[schema::kSlip] = me.j_slip.download();
   f[schema::kJointWork] = me.j_work.download();
+  if (me.j_shift.size() > 0) f[schema::kJointShift] = me.j_shift.download();
   const auto r = me.b_reaction.download();
   std::vector<double> force(2 * static_cast<std::size_t>(m.n_mech_bc()), 0.0);
   for (std::size_t k = 0; k < su.b_entry.size(); ++k)
@@ -117,9 +118,26 @@ void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
   f[schema::kBoundaryForce] = std::move(force);
 }
 
+/// One step of the solid: joint forces from the current positions, contact, the triangles' explicit step,
+/// then the vertex solve of the implicit intact joints.
+template <class B>
+void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
+                real mass_damping, real t, real h) {
+  joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
+                 su.loading, t, h, me.j_force.span(), fluid);
+  if (me.c_node.size() > 0)
+    contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
+                    su.contact_params, h);
+  mechanics::step(b, me.triangles(), me.boundary(), me.j_force.cspan(), me.gather(), pore, su.material, su.gravity_y,
+                  mass_damping, h);
+  if (me.v_end.size() > 0)
+    joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
+                           me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h);
+}
+
 /// The solid: joint forces from the current positions (with the fracture pressure of step n), contact,
-/// then each triangle's stress, gathered forces and loads (with the pore pressure of step n) and the
-/// integration of its corners.
+/// then each triangle's stress, gathered forces and loads (with the pore pressure of step n), the
+/// integration of its corners and the vertex solve of the intact joints (step_solid).
 template <class B>
 class MechanicsModule final : public Module<B> {
  public:
@@ -148,6 +166,7 @@ class MechanicsModule final : public Module<B> {
     me_.j_break_time.upload(r.get(schema::kBreakTime, nj));
     me_.j_slip.upload(r.get(schema::kSlip, 2 * nj));
     me_.j_work.upload(r.get(schema::kJointWork, nj));
+    if (me_.j_shift.size() > 0) me_.j_shift.upload(r.get(schema::kJointShift, 4 * nj));
     const auto& mode = r.get(schema::kBreakMode, nj);
     me_.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
     if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
@@ -168,13 +187,7 @@ class MechanicsModule final : public Module<B> {
   StepWish stable_step() override { return {p_.dt_safety * su_.critical_dt, false}; }
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
-    joints::forces(b_, me_.joints(), me_.x.cspan(), me_.y.cspan(), me_.vx.cspan(), me_.vy.cspan(),
-                   me_.materials.cspan(), su_.loading, s.t, s.h, me_.j_force.span(), fluid_);
-    if (me_.c_node.size() > 0)
-      contact::forces(b_, me_.pairs(), me_.x.cspan(), me_.y.cspan(), me_.vx.cspan(), me_.vy.cspan(), me_.mass.cspan(),
-                      su_.contact_params, s.h);
-    mechanics::step(b_, me_.triangles(), me_.boundary(), me_.j_force.cspan(), me_.gather(), pore_, su_.material,
-                    su_.gravity_y, c_, s.h);
+    step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
     if (measure_) {  // the unbalanced force of the step after a check
       const real applied = mechanics::applied_force(b_, me_.triangles(), me_.boundary(), su_.gravity_y);
       const real left = mechanics::unbalanced_force(b_, me_.triangles(), me_.boundary(), me_.vx_before.cspan(),
@@ -231,6 +244,11 @@ class MechanicsModule final : public Module<B> {
                   "1/s, damping %.4g Pa s",
                   su_.wave_speed, su_.min_height, su_.omega_element, su_.omega_joint, su_.material.eta);
     std::string text = line;
+    if (su_.loading.intact_penalty > 0) {
+      std::snprintf(line, sizeof line, "; intact joints implicit (penalty %.3g, per vertex; %d left explicit at fans "
+                    "over %d corners)", su_.loading.intact_penalty, su_.fan_fallback, joints::kMaxFan);
+      text += line;
+    }
     if (p_.mass_scaling != 1) {
       std::snprintf(line, sizeof line,
                     "; mass scaling x%.4g (inertia only): the step is %.3g times the rock density's; watch "
