@@ -61,8 +61,11 @@ bench: build
 	$(BUILD)/bin/hfdem-bench-pore --threads 1 > $(BUILD)/bench-pore.md
 	$(BUILD)/bin/hfdem-bench-pore --threads 2 | tail -n +3 >> $(BUILD)/bench-pore.md
 	@cat $(BUILD)/bench-pore.md
-	$(BUILD)/bin/hfdem-bench-mech --threads 1 > $(BUILD)/bench-mech.md
+	echo "Intact joints implicit (the default):" > $(BUILD)/bench-mech.md
+	$(BUILD)/bin/hfdem-bench-mech --threads 1 >> $(BUILD)/bench-mech.md
 	$(BUILD)/bin/hfdem-bench-mech --threads 2 | tail -n +3 >> $(BUILD)/bench-mech.md
+	printf '\nIntact joints explicit (mechanics.intact_joints = "explicit"):\n' >> $(BUILD)/bench-mech.md
+	$(BUILD)/bin/hfdem-bench-mech --threads 2 --intact explicit >> $(BUILD)/bench-mech.md
 	@cat $(BUILD)/bench-mech.md
 
 # Hard-physics scenes at real parameters: each completes or stops naming where and when (tests/stability).

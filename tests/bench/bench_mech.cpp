@@ -1,5 +1,6 @@
 // Mechanics step throughput through the real run loop: triangle-steps per second per backend and size.
 // usage: hfdem-bench-mech [--backend cpu|cuda] [--threads N] [--sizes 1e4,1e5,1e6] [--steps N]
+//                         [--intact implicit|explicit]  (mechanics.intact_joints; default implicit)
 // Prints one markdown table row per size (the header first).
 #include "bench_common.hpp"
 
@@ -23,13 +24,32 @@ const char* kScene =
 constexpr double kBytesPerTriangleStep = 344 + 373.5;
 }  // namespace
 
+bool g_explicit = false;  // --intact explicit
+
 // A fixed number of steps (the run stops as interrupted at --max-steps).
 RunReport run_steps(Model& m, RunOptions& o, bool cuda, long steps) {
   o.max_steps = steps;
+  if (g_explicit) m.params.intact_penalty = 0;
   write_model(o.model_path, m);
   return cuda ? run_cuda(m, o) : run_cpu(m, o);
 }
 
 int main(int argc, char** argv) {
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--intact" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v != "implicit" && v != "explicit") {
+        std::fprintf(stderr, "hfdem-bench-mech: --intact: expected implicit or explicit (got %s)\n", v.c_str());
+        return 2;
+      }
+      g_explicit = v == "explicit";
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
   return bench::main({"hfdem-bench-mech", kScene, "mechanics", kBytesPerTriangleStep, 100, true, run_steps}, argc, argv);
 }

@@ -312,66 +312,83 @@ void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, 
   forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
     const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
     const idx q0 = v.end_begin[i], nq = v.end_begin[i + 1] - q0;
-    bool any = false;
-    for (idx q = 0; q < nq; ++q) any = any || spring[3 * v.end[q0 + q]] > 0;
-    if (!any || n < 2 || n > kMaxFan) return;
+    if (n < 2 || n > kMaxFan) return;
     const idx first = v.corner[c0];
     const idx r = bc[first / 3];
     const std::int8_t f = r >= 0 ? fix[3 * r + first % 3] : 0;
     if (f == 3) return;
     real a[kMaxFan * kMaxFan], bx[kMaxFan], by[kMaxFan];
     for (idx p = 0; p < n * n; ++p) a[p] = 0;
-    for (idx p = 0; p < n; ++p) {
-      const idx c = v.corner[c0 + p];
-      const real m = mass[c / 3];
-      a[p * n + p] = m;
-      bx[p] = m * vx[c];
-      by[p] = m * vy[c];
-    }
     const real s = dt * dt + dt * beta;
+    bool any = false;
     for (idx q = 0; q < nq; ++q) {
       const idx code = v.end[q0 + q];
       const real k = spring[3 * code];
       if (!(k > 0)) continue;
+      any = true;
       const int la = v.end_local[2 * (q0 + q)], lb = v.end_local[2 * (q0 + q) + 1];
       a[la * n + la] += s * k;
       a[lb * n + lb] += s * k;
       a[la * n + lb] -= s * k;
       a[lb * n + la] -= s * k;
-      const real gx = spring[3 * code + 1], gy = spring[3 * code + 2];
-      bx[la] += dt * k * gx;
-      bx[lb] -= dt * k * gx;
-      by[la] += dt * k * gy;
-      by[lb] -= dt * k * gy;
     }
-    // Cholesky a = L L^T in place (lower triangle), then two triangular solves per direction.
+    if (!any) return;
+    for (idx p = 0; p < n; ++p) {
+      const idx c = v.corner[c0 + p];
+      const real m = mass[c / 3];
+      a[p * n + p] += m;
+      bx[p] = m * vx[c];
+      by[p] = m * vy[c];
+    }
+    for (idx q = 0; q < nq; ++q) {
+      const idx code = v.end[q0 + q];
+      const real k = spring[3 * code];
+      if (!(k > 0)) continue;
+      const int la = v.end_local[2 * (q0 + q)], lb = v.end_local[2 * (q0 + q) + 1];
+      const real gx = dt * k * spring[3 * code + 1], gy = dt * k * spring[3 * code + 2];
+      bx[la] += gx;
+      bx[lb] -= gx;
+      by[la] += gy;
+      by[lb] -= gy;
+    }
+    // a = L D L^T in place (unit lower L below the diagonal; D kept apart), then both directions at once.
+    real dd[kMaxFan], inv[kMaxFan], w[kMaxFan];
     for (idx c = 0; c < n; ++c) {
       real d = a[c * n + c];
-      for (idx k = 0; k < c; ++k) d -= a[c * n + k] * a[c * n + k];
-      d = sqrt(d);
-      a[c * n + c] = d;
+      for (idx k = 0; k < c; ++k) {
+        w[k] = a[c * n + k] * dd[k];
+        d -= a[c * n + k] * w[k];
+      }
+      dd[c] = d;
+      inv[c] = 1 / d;
       for (idx r2 = c + 1; r2 < n; ++r2) {
         real o = a[r2 * n + c];
-        for (idx k = 0; k < c; ++k) o -= a[r2 * n + k] * a[c * n + k];
-        a[r2 * n + c] = o / d;
+        for (idx k = 0; k < c; ++k) o -= a[r2 * n + k] * w[k];
+        a[r2 * n + c] = o * inv[c];
       }
     }
-    for (int dir = 0; dir < 2; ++dir) {
-      if (f & (1 << dir)) continue;
-      real* b = dir == 0 ? bx : by;
-      for (idx r2 = 0; r2 < n; ++r2) {
-        for (idx k = 0; k < r2; ++k) b[r2] -= a[r2 * n + k] * b[k];
-        b[r2] /= a[r2 * n + r2];
+    for (idx r2 = 0; r2 < n; ++r2)
+      for (idx k = 0; k < r2; ++k) {
+        bx[r2] -= a[r2 * n + k] * bx[k];
+        by[r2] -= a[r2 * n + k] * by[k];
       }
-      for (idx r2 = n - 1; r2 >= 0; --r2) {
-        for (idx k = r2 + 1; k < n; ++k) b[r2] -= a[k * n + r2] * b[k];
-        b[r2] /= a[r2 * n + r2];
+    for (idx r2 = n - 1; r2 >= 0; --r2) {
+      bx[r2] *= inv[r2];
+      by[r2] *= inv[r2];
+      for (idx k = r2 + 1; k < n; ++k) {
+        bx[r2] -= a[k * n + r2] * bx[k];
+        by[r2] -= a[k * n + r2] * by[k];
       }
-      Span<real> pos = dir == 0 ? x : y, vel = dir == 0 ? vx : vy;
-      for (idx p = 0; p < n; ++p) {
-        const idx c = v.corner[c0 + p];
-        pos[c] += dt * (b[p] - vel[c]);
-        vel[c] = b[p];
+    }
+    for (idx p = 0; p < n; ++p) {
+      const idx c = v.corner[c0 + p];
+      if (!(f & 1)) {
+        x[c] += dt * (bx[p] - vx[c]);
+        vx[c] = bx[p];
+      }
+      if (!(f & 2)) {
+        y[c] += dt * (by[p] - vy[c]);
+        vy[c] = by[p];
       }
     }
   });
