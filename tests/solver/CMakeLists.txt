@@ -15,7 +15,7 @@ hfdem_test(test_fracture_flow module test_fracture_flow.cpp)
 target_link_libraries(test_fracture_flow PRIVATE hfdem_solver hfdem_mesher hfdem_post)
 
 hfdem_test(test_restart module test_restart.cpp)
-target_link_libraries(test_restart PRIVATE hfdem_solver hfdem_topology)
+target_link_libraries(test_restart PRIVATE hfdem_solver hfdem_mesher)
 
 hfdem_test(test_mechanics module test_mechanics.cpp)
 target_link_libraries(test_mechanics PRIVATE hfdem_solver hfdem_mesher)

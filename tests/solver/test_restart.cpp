@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "fixtures.hpp"
 #include "grid_model.hpp"
 #include "temp_dir.hpp"
 #include "h5file.hpp"
@@ -44,12 +45,12 @@ Series read_series(const std::string& path) {
   return s;
 }
 
-/// Runs `m` unbroken, then stopped after `part` of its steps (+ 7) and continued with --restart; returns
+/// Runs `m` unbroken, then stopped after a fraction 1 / `part` of its steps (+ 7) and continued with --restart; returns
 /// the unbroken, stopped and continued options.
 struct Runs {
   RunOptions whole, stopped, continued;
 };
-Runs run_three_ways(const Model& m, long long part) {
+Runs run_three_ways(const Model& m, double part) {
   const std::string dir = test::temp_dir();
   Runs r;
   r.whole = test::written_model(m, dir);
@@ -58,7 +59,7 @@ Runs run_three_ways(const Model& m, long long part) {
   EXPECT_EQ(whole.status, "completed");
   r.stopped = r.whole;
   r.stopped.results_path = dir + "/stopped.h5";
-  r.stopped.max_steps = whole.steps / part + 7;  // between two outputs
+  r.stopped.max_steps = static_cast<long long>(whole.steps / part) + 7;  // between two outputs
   EXPECT_TRUE(run_cpu(m, r.stopped).interrupted);
   {
     h5::Handle f = h5::open_read(r.stopped.results_path);
@@ -120,4 +121,40 @@ TEST(Restart, QuasiStaticMechanicsContinuesBitwiseWithItsAdaptiveDamping) {
   EXPECT_EQ(last(b.results_path, schema::kDisplacementY), last(o.results_path, schema::kDisplacementY));
   EXPECT_EQ(last(b.results_path, schema::kVelocityX), last(o.results_path, schema::kVelocityX));
   EXPECT_EQ(last(b.results_path, schema::kQuasiStatic), last(o.results_path, schema::kQuasiStatic));
+}
+
+TEST(Restart, ReleasedImplicitJointsContinueBitwiseFromTheirShifts) {
+  // A bar pulled across a weak path: stopped after its joints began to release (intact -> explicit with
+  // per-end offsets), the continued run must read the offsets back.
+  const char* scene =
+      "[domain]\nrectangle = [0.0, 0.0, 1.0, 0.2]\n[mesh]\nsize = 0.05\n[physics]\nmechanics = true\n"
+      "fracturing = true\n[rock]\ndensity = 2700.0\nyoung_modulus = 10e9\npoisson_ratio = 0.2\n"
+      "tensile_strength = 5e6\ncohesion = 2e7\nfracture_energy_I = 100.0\nfracture_energy_II = 500.0\n"
+      "[mechanics]\nmass_damping = 200.0\n"
+      "[[fracture_path]]\nfrom = [0.5, 0.0]\nto = [0.5, 0.2]\ntensile_strength = 1e6\nfracture_energy_I = 20.0\n"
+      "[[boundary]]\nside = \"left\"\nfix_x = true\n[[boundary]]\nside = \"right\"\nvelocity = [0.005, 0.0]\n"
+      "[time]\nend = 0.024\noutput_interval = 1e-3\n";
+  const Model m = test::model_from_scene(scene);
+  const Runs r = run_three_ways(m, 1.1);  // stopped at ~0.022 s, past the peak
+  auto last = [](const std::string& path, const char* name) {
+    h5::Handle f = h5::open_read(path);
+    h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);
+    char out[32];
+    std::snprintf(out, sizeof out, "%06lld", h5::get_int(g.id(), "count", path) - 1);
+    h5::Handle o = h5::open_group(g.id(), out, path);
+    return h5::read<double>(o.id(), name, path);
+  };
+  const auto shift = last(r.stopped.results_path, schema::kJointShift);
+  const auto damage = last(r.stopped.results_path, schema::kDamage);
+  std::size_t released = 0, broken = 0;
+  for (std::size_t j = 0; j < damage.size(); ++j) {
+    released += damage[j] > 0;
+    broken += damage[j] >= 1;
+  }
+  std::size_t shifted = 0;
+  for (double v : shift) shifted += v != 0;
+  std::printf("restart point: %zu joints released, %zu broken, %zu nonzero offsets\n", released, broken, shifted);
+  EXPECT_GT(shifted, 0u);  // the restart comes after releases
+  for (const char* f : {schema::kDisplacementX, schema::kVelocityY, schema::kDamage, schema::kJointShift})
+    EXPECT_EQ(last(r.continued.results_path, f), last(r.whole.results_path, f)) << f;
 }
