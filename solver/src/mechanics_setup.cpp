@@ -4,19 +4,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cst.hpp"
 #include "error.hpp"
 #include "state.hpp"
 
 namespace hfdem {
 
-namespace {
-constexpr real kPi = 3.14159265358979323846;
-constexpr real kUnbreakable = 1e300;  // strength of joints when fracturing is off
-constexpr real kLowModeDampingRatio = 0.5;  // xi_1 of the adaptive quasi-static damping
-constexpr real kLowModeCap = 0.1;           // omega_1 estimates above this fraction of omega_max are capped
-
-/// Largest eigenvalue of the lumped-mass stiffness of one plane-strain CST, K_e / m [1/s^2].
-real element_omega2(const real x[3], const real y[3], real lam, real G, real m) {
+Eigen::Matrix<real, 6, 6> cst_stiffness(const real x[3], const real y[3], real lam, real G) {
   const real a2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
   Eigen::Matrix<real, 3, 6> Bm = Eigen::Matrix<real, 3, 6>::Zero();
   for (int i = 0; i < 3; ++i) {
@@ -29,7 +23,18 @@ real element_omega2(const real x[3], const real y[3], real lam, real G, real m) 
   }
   Eigen::Matrix3d C;
   C << lam + 2 * G, lam, 0, lam, lam + 2 * G, 0, 0, 0, G;
-  const Eigen::Matrix<real, 6, 6> K = 0.5 * a2 * Bm.transpose() * C * Bm / m;
+  return 0.5 * a2 * Bm.transpose() * C * Bm;
+}
+
+namespace {
+constexpr real kPi = 3.14159265358979323846;
+constexpr real kUnbreakable = 1e300;  // strength of joints when fracturing is off
+constexpr real kLowModeDampingRatio = 0.5;  // xi_1 of the adaptive quasi-static damping
+constexpr real kLowModeCap = 0.1;           // omega_1 estimates above this fraction of omega_max are capped
+
+/// Largest eigenvalue of the lumped-mass stiffness of one plane-strain CST, K_e / m [1/s^2].
+real element_omega2(const real x[3], const real y[3], real lam, real G, real m) {
+  const Eigen::Matrix<real, 6, 6> K = cst_stiffness(x, y, lam, G) / m;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<real, 6, 6>> es(K, Eigen::EigenvaluesOnly);
   return es.eigenvalues().maxCoeff();
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "backend/array.hpp"
+#include "cst.hpp"
 #include "model.hpp"
 #include "fixtures.hpp"
 #include "grid_model.hpp"
@@ -65,6 +66,27 @@ TEST(Coupling, UndrainedLoadGivesTheSkemptonPressureP0) {
 }
 
 namespace {
+/// Opening at the origin: the mean y of `uy_of(corner)` over the corners there in triangles above the
+/// crack, less the mean below.
+template <class U>
+double origin_opening(const Model& m, U uy_of) {
+  double up = 0, down = 0;
+  int nu = 0, nd = 0;
+  for (idx e = 0; e < m.n_triangles(); ++e) {
+    double cy = 0;
+    for (int k = 0; k < 3; ++k) cy += m.vy[m.tri_vertex[3 * e + k]] / 3;
+    for (int k = 0; k < 3; ++k) {
+      const idx v = m.tri_vertex[3 * e + k];
+      if (std::hypot(m.vx[v], m.vy[v]) > 1e-9) continue;
+      (cy > 0 ? up : down) += uy_of(3 * e + k);
+      ++(cy > 0 ? nu : nd);
+    }
+  }
+  EXPECT_GT(nu, 0);
+  EXPECT_GT(nd, 0);
+  return up / std::fmax(nu, 1) - down / std::fmax(nd, 1);
+}
+
 /// Static small-strain plane-strain FE solution of a model's own mesh (CST, one node per group of corners
 /// joined by non-fracture joints), every boundary vertex fixed, pressure p on the pre-existing fractures'
 /// faces: the opening at the origin (upper minus lower corner), the static answer the coupled solver must
@@ -100,18 +122,7 @@ double static_fe_opening(const Model& m, double p, double E, double nu) {
       x[i] = m.vx[m.tri_vertex[3 * e + i]];
       y[i] = m.vy[m.tri_vertex[3 * e + i]];
     }
-    const double a2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
-    Eigen::Matrix<double, 3, 6> B = Eigen::Matrix<double, 3, 6>::Zero();
-    for (int i = 0; i < 3; ++i) {
-      const double dx = (y[(i + 1) % 3] - y[(i + 2) % 3]) / a2, dy = (x[(i + 2) % 3] - x[(i + 1) % 3]) / a2;
-      B(0, 2 * i) = dx;
-      B(1, 2 * i + 1) = dy;
-      B(2, 2 * i) = dy;
-      B(2, 2 * i + 1) = dx;
-    }
-    Eigen::Matrix3d C;
-    C << lam + 2 * G, lam, 0, lam, lam + 2 * G, 0, 0, 0, G;
-    const Eigen::Matrix<double, 6, 6> K = 0.5 * a2 * B.transpose() * C * B;
+    const Eigen::Matrix<double, 6, 6> K = cst_stiffness(x, y, lam, G);
     for (int i = 0; i < 6; ++i)
       for (int k = 0; k < 6; ++k) {
         const idx r = 2 * node[3 * e + i / 2] + i % 2, c = 2 * node[3 * e + k / 2] + k % 2;
@@ -139,17 +150,7 @@ double static_fe_opening(const Model& m, double p, double E, double nu) {
   K.setFromTriplets(trip.begin(), trip.end());
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(K);
   const Eigen::VectorXd u = solver.solve(f);
-  double up = 0, down = 0;
-  for (idx e = 0; e < m.n_triangles(); ++e) {
-    double cy = 0;
-    for (int k = 0; k < 3; ++k) cy += m.vy[m.tri_vertex[3 * e + k]] / 3;
-    for (int k = 0; k < 3; ++k) {
-      const idx v = m.tri_vertex[3 * e + k];
-      if (std::hypot(m.vx[v], m.vy[v]) > 1e-9) continue;
-      (cy > 0 ? up : down) = u[2 * node[3 * e + k] + 1];
-    }
-  }
-  return up - down;
+  return origin_opening(m, [&](idx c) { return u[2 * node[c] + 1]; });
 }
 }  // namespace
 
@@ -184,26 +185,7 @@ TEST(Coupling, PressurizedStaticCrackOpensAsSneddonsEllipse) {
     pmin = std::fmin(pmin, pf[c]);
     pmax = std::fmax(pmax, pf[c]);
   }
-  double up = 0, down = 0;
-  int nu = 0, nd = 0;
-  for (idx e = 0; e < m.n_triangles(); ++e) {
-    double cy = 0;
-    for (int k = 0; k < 3; ++k) cy += m.vy[m.tri_vertex[3 * e + k]] / 3;
-    for (int k = 0; k < 3; ++k) {
-      const idx v = m.tri_vertex[3 * e + k];
-      if (std::hypot(m.vx[v], m.vy[v]) > 1e-9) continue;
-      if (cy > 0) {
-        up += uy[3 * e + k];
-        ++nu;
-      } else {
-        down += uy[3 * e + k];
-        ++nd;
-      }
-    }
-  }
-  ASSERT_GT(nu, 0);
-  ASSERT_GT(nd, 0);
-  const double w = up / nu - down / nd, ref = 4 * (1 - 0.04) * p0 * 0.1 / 10e9;
+  const double w = origin_opening(m, [&](idx c) { return uy[c]; }), ref = 4 * (1 - 0.04) * p0 * 0.1 / 10e9;
   const double fe = static_fe_opening(m, p0, 10e9, 0.2);
   std::printf("Sneddon: p = %.4g Pa (range %.4g..%.4g), centre opening %.4g m; static FE of the mesh %.4g m "
               "(%+.2f%%); Sneddon %.4g m (%+.2f%%, the mesh's own error %+.2f%%)\n",

@@ -22,6 +22,16 @@ const char* kScene =
     "[[boundary]]\nside = \"left\"\npore_pressure = 1000.0\n[[boundary]]\nside = \"right\"\npore_pressure = 0.0\n"
     "[time]\nend = 0.002\noutput_interval = 0.00047\n";
 
+/// A field of the last output of a results file.
+std::vector<double> last(const std::string& path, const char* name) {
+  h5::Handle f = h5::open_read(path);
+  h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);
+  char out[32];
+  std::snprintf(out, sizeof out, "%06lld", h5::get_int(g.id(), "count", path) - 1);
+  h5::Handle o = h5::open_group(g.id(), out, path);
+  return h5::read<double>(o.id(), name, path);
+}
+
 struct Series {
   std::vector<double> times;
   std::vector<std::vector<double>> pore, frac;
@@ -110,14 +120,6 @@ TEST(Restart, QuasiStaticMechanicsContinuesBitwiseWithItsAdaptiveDamping) {
   const Model m = test::grid_model(scene, 10, 20);
   const Runs r = run_three_ways(m, 2);  // stopped between two checks
   const RunOptions &o = r.whole, &b = r.continued;
-  auto last = [](const std::string& path, const char* name) {
-    h5::Handle f = h5::open_read(path);
-    h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);
-    char out[32];
-    std::snprintf(out, sizeof out, "%06lld", h5::get_int(g.id(), "count", path) - 1);
-    h5::Handle o = h5::open_group(g.id(), out, path);
-    return h5::read<double>(o.id(), name, path);
-  };
   EXPECT_EQ(last(b.results_path, schema::kDisplacementY), last(o.results_path, schema::kDisplacementY));
   EXPECT_EQ(last(b.results_path, schema::kVelocityX), last(o.results_path, schema::kVelocityX));
   EXPECT_EQ(last(b.results_path, schema::kQuasiStatic), last(o.results_path, schema::kQuasiStatic));
@@ -136,14 +138,6 @@ TEST(Restart, ReleasedImplicitJointsContinueBitwiseFromTheirShifts) {
       "[time]\nend = 0.024\noutput_interval = 1e-3\n";
   const Model m = test::model_from_scene(scene);
   const Runs r = run_three_ways(m, 1.1);  // stopped at ~0.022 s, past the peak
-  auto last = [](const std::string& path, const char* name) {
-    h5::Handle f = h5::open_read(path);
-    h5::Handle g = h5::open_group(f.id(), schema::kSeries, path);
-    char out[32];
-    std::snprintf(out, sizeof out, "%06lld", h5::get_int(g.id(), "count", path) - 1);
-    h5::Handle o = h5::open_group(g.id(), out, path);
-    return h5::read<double>(o.id(), name, path);
-  };
   const auto shift = last(r.stopped.results_path, schema::kJointShift);
   const auto damage = last(r.stopped.results_path, schema::kDamage);
   std::size_t released = 0, broken = 0;
