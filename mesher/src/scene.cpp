@@ -427,6 +427,8 @@ Scene parse_scene(const std::string& text, const std::string& file) {
       const auto tr = t.numbers("traction", 2);
       b.traction = {tr[0], tr[1]};
     }
+    b.ramp = t.non_negative("ramp", 0);
+    if (b.ramp > 0 && !t.has("traction")) t.fail("ramp", "ramps the traction: give traction too");
     if (t.has("velocity")) {
       const auto v = t.numbers("velocity", 2);
       b.velocity = {v[0], v[1]};

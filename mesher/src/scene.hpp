@@ -34,6 +34,7 @@ struct BoundarySpec {
   double value = 0;
   bool fix_x = false, fix_y = false, has_velocity = false;
   Point traction, velocity;
+  double ramp = 0;  // the traction rises linearly over this time [s]
   bool mechanical() const { return fix_x || fix_y || has_velocity || traction.x != 0 || traction.y != 0; }
 };
 

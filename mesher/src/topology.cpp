@@ -138,6 +138,7 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
   m.bedge_fix.assign(static_cast<std::size_t>(nb), 0);
   m.bedge_traction.assign(static_cast<std::size_t>(2 * nb), 0.0);
   m.bedge_velocity.assign(static_cast<std::size_t>(2 * nb), 0.0);
+  m.bedge_ramp.assign(static_cast<std::size_t>(nb), 0.0);
   std::vector<int> selected(s.boundaries.size(), 0);
   for (std::int32_t b = 0; b < nb; ++b) {
     const std::int32_t e = m.bedge_tri[b], k = m.bedge_edge[b];
@@ -158,6 +159,11 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
       if (bs.has_velocity) {
         m.bedge_velocity[2 * b] = bs.velocity.x;
         m.bedge_velocity[2 * b + 1] = bs.velocity.y;
+      }
+      if (bs.traction.x != 0 || bs.traction.y != 0) {
+        if (m.bedge_ramp[b] != bs.ramp && (m.bedge_traction[2 * b] != 0 || m.bedge_traction[2 * b + 1] != 0))
+          throw Error(s.file + ": boundary[" + std::to_string(i) + "]: its traction ramp differs from another entry's on the same edge");
+        m.bedge_ramp[b] = bs.ramp;
       }
       m.bedge_traction[2 * b] += bs.traction.x;
       m.bedge_traction[2 * b + 1] += bs.traction.y;

@@ -69,6 +69,7 @@ struct Model {
   std::vector<std::int8_t> bedge_fix;      // bit 0: x, bit 1: y
   std::vector<double> bedge_traction;      // 2 per edge [Pa]
   std::vector<double> bedge_velocity;      // 2 per edge: prescribed velocity of fixed components [m/s]
+  std::vector<double> bedge_ramp;          // per edge: the traction rises linearly over this time [s] (0: at once)
   // Pore nodes and the pore node -> corner slots (3e+m) gather list.
   std::vector<std::int32_t> pore_vertex;
   std::vector<std::int32_t> pore_corner_begin, pore_corner;

@@ -137,6 +137,7 @@ void for_each_dataset(M& m, F f) {
   f(kBoundary, "fix", m.bedge_fix);
   f(kBoundary, "traction", m.bedge_traction);
   f(kBoundary, "velocity", m.bedge_velocity);
+  f(kBoundary, "ramp", m.bedge_ramp);
   f(kPore, "vertex", m.pore_vertex);
   f(kPore, "corner_begin", m.pore_corner_begin);
   f(kPore, "corner", m.pore_corner);
@@ -209,8 +210,10 @@ Model read_model(long long loc_ll, const std::string& f) {
   for_each_dataset(m, [&](const char* group, const char* name, auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
     h5::Handle g = h5::open_group(loc, group, f);
+    if (static_cast<const void*>(&v) == static_cast<const void*>(&m.bedge_ramp) && !h5::exists(g.id(), name)) return;  // models from before
     v = h5::read<T>(g.id(), name, f + ": /" + std::string(group));
   });
+  if (m.bedge_ramp.empty()) m.bedge_ramp.assign(m.bedge_tri.size(), 0.0);
   validate_model(m, f);
   return m;
 }
@@ -342,6 +345,9 @@ void validate_model(const Model& m, const std::string& f) {
   check_size(m.bedge_fix, nb, f, "boundary_edges/fix");
   check_size(m.bedge_traction, 2 * nb, f, "boundary_edges/traction");
   check_size(m.bedge_velocity, 2 * nb, f, "boundary_edges/velocity");
+  check_size(m.bedge_ramp, nb, f, "boundary_edges/ramp");
+  for (std::size_t b = 0; b < nb; ++b)
+    if (!(m.bedge_ramp[b] >= 0)) throw Error(f + ": boundary_edges/ramp[" + std::to_string(b) + "] must be >= 0");
   check_range(m.bedge_bc, -1, static_cast<long long>(nb) + 1, f, "boundary_edges/bc");
   check_range(m.bedge_fix, 0, 4, f, "boundary_edges/fix");
   check_size(m.inj_rate, m.inj_node.size(), f, "injection/rate");

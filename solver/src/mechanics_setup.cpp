@@ -247,6 +247,8 @@ void set_boundary(const Model& m, real sxx0, real syy0, real sxy0, MechanicsSetu
       s.b_entry.insert(s.b_entry.end(), 3, -1);
       s.b_velocity.insert(s.b_velocity.end(), 6, 0.0);
       s.b_load.insert(s.b_load.end(), 6, 0.0);
+      s.b_ramped.insert(s.b_ramped.end(), 6, 0.0);
+      s.b_ramp.insert(s.b_ramp.end(), 3, 0.0);
     }
     return s.bc[e];
   };
@@ -266,12 +268,22 @@ void set_boundary(const Model& m, real sxx0, real syy0, real sxy0, MechanicsSetu
     const idx r = row_of(e);
     const idx c0 = 3 * e + k, c1 = 3 * e + (k + 1) % 3;
     const real nlx = s.y0[c1] - s.y0[c0], nly = -(s.x0[c1] - s.x0[c0]);  // outward normal times length
-    const real fx = 0.5 * (m.bedge_traction[2 * b] * std::hypot(nlx, nly) + sxx0 * nlx + sxy0 * nly);
-    const real fy = 0.5 * (m.bedge_traction[2 * b + 1] * std::hypot(nlx, nly) + sxy0 * nlx + syy0 * nly);
+    const real len = std::hypot(nlx, nly), ramp = m.bedge_ramp[b];
+    const real tx = 0.5 * m.bedge_traction[2 * b] * len, ty = 0.5 * m.bedge_traction[2 * b + 1] * len;
+    const real trx = ramp > 0 ? 0.0 : m.bedge_traction[2 * b], try_ = ramp > 0 ? 0.0 : m.bedge_traction[2 * b + 1];
+    const real fx = 0.5 * (trx * len + sxx0 * nlx + sxy0 * nly);
+    const real fy = 0.5 * (try_ * len + sxy0 * nlx + syy0 * nly);
     for (idx c : {c0, c1}) {
       const idx slot = 3 * r + (c - 3 * e);
       s.b_load[2 * slot] += fx;
       s.b_load[2 * slot + 1] += fy;
+      if (!(ramp > 0)) continue;
+      if (s.b_ramp[slot] > 0 && s.b_ramp[slot] != ramp)
+        throw Error("model: boundary edges with different traction ramps meet at corner " + std::to_string(c) +
+                    " (at (" + std::to_string(s.x0[c]) + ", " + std::to_string(s.y0[c]) + "))");
+      s.b_ramp[slot] = ramp;
+      s.b_ramped[2 * slot] += tx;
+      s.b_ramped[2 * slot + 1] += ty;
     }
   }
 }

@@ -139,6 +139,8 @@ struct MechanicsSetup {
   std::vector<idx> edge_joint, bc; // 3 and 1 per triangle
   std::vector<std::int8_t> b_fix;  // 3 per boundary row
   std::vector<real> b_velocity, b_load;  // 6 per boundary row
+  std::vector<real> b_ramped;      // 6 per boundary row: the ramped part of the load (tractions with a ramp)
+  std::vector<real> b_ramp;        // 3 per boundary row: its ramp time [s]
   std::vector<idx> b_entry;        // 3 per boundary row: [[boundary]] entry whose reaction the corner adds to, or -1
   std::vector<idx> j_corner;       // 4 per joint
   std::vector<real> j_length0, j_damage, j_break_time;
@@ -172,7 +174,7 @@ struct MechanicsState {
   Array<real, B> x, y, vx, vy, dm_inv, mass;
   Array<idx, B> edge_joint, bc;
   Array<std::int8_t, B> b_fix;
-  Array<real, B> b_velocity, b_load, b_reaction;
+  Array<real, B> b_velocity, b_load, b_reaction, b_ramped, b_ramp;
   Array<idx, B> j_corner;
   Array<real, B> j_length0, j_damage, j_slip, j_break_time, j_work, j_force, stress;
   Array<std::int8_t, B> j_material, j_mode;
@@ -206,6 +208,8 @@ struct MechanicsState {
         b_velocity("mechanics", s.b_velocity),
         b_load("mechanics", s.b_load),
         b_reaction("mechanics", static_cast<idx>(s.b_load.size())),
+        b_ramped("mechanics", s.b_ramped),
+        b_ramp("mechanics", s.b_ramp),
         j_corner("mechanics", s.j_corner),
         j_length0("mechanics", s.j_length0),
         j_damage("mechanics", s.j_damage),
@@ -241,7 +245,9 @@ struct MechanicsState {
     return {mass.size(), x.span(), y.span(), vx.span(), vy.span(), dm_inv.cspan(), mass.cspan(), edge_joint.cspan(),
             bc.cspan()};
   }
-  mechanics::BoundaryView boundary() { return {b_fix.cspan(), b_velocity.cspan(), b_load.cspan(), b_reaction.span()}; }
+  mechanics::BoundaryView boundary() {
+    return {b_fix.cspan(), b_velocity.cspan(), b_load.cspan(), b_reaction.span(), b_ramped.cspan(), b_ramp.cspan()};
+  }
   contact::PairView pairs() { return {c_node.size(), c_node.cspan(), c_e0.cspan(), c_e1.cspan(), c_force.span()}; }
   mechanics::ContactGather gather() const {
     return {c_tri_row.cspan(), c_row_begin.cspan(), c_slot.cspan(), c_force.cspan()};

@@ -332,6 +332,14 @@ TEST(SceneMechanics, BoundarySelectionErrors) {
               HasSubstr("pore boundary conditions take a side, not a box"));
   EXPECT_THAT(error_of(mech("[[boundary]]\nside = \"top\"\nfix_x = true\nvelocity = [0.0, 1.0]\n")),
               HasSubstr("boundary[0].velocity: prescribes both components"));
+  EXPECT_THAT(error_of(mech("[[boundary]]\nside = \"top\"\nfix_x = true\nramp = 1.0\n")),
+              HasSubstr("boundary[0].ramp: ramps the traction: give traction too"));
+  EXPECT_THAT(error_of(mech("[[boundary]]\nside = \"top\"\ntraction = [0.0, -1.0]\nramp = -1.0\n")),
+              HasSubstr("boundary[0].ramp"));
+  EXPECT_THAT(error_of(mech("[mechanics]\nintact_joints = \"rigid\"\n")),
+              HasSubstr("mechanics.intact_joints: expected \"implicit\" or \"explicit\""));
+  EXPECT_THAT(error_of(mech("[mechanics]\nintact_joints = \"explicit\"\nintact_penalty = 100.0\n")),
+              HasSubstr("mechanics.intact_penalty: is for intact_joints = \"implicit\""));
   EXPECT_THAT(error_of(mech("[[fracture]]\nfrom = [0.5, 0.2]\nto = [1.5, 0.8]\nflow = \"impervious\"\n"
                             "friction_angle = 90.0\n")),
               HasSubstr("fracture[0].friction_angle: must be in [0, 90)"));

@@ -609,12 +609,12 @@ struct LoadedBlock {
   std::vector<double> t, uy;
   std::string results;
 };
-LoadedBlock load_block(const std::string& mechanics, double t_end, double interval) {
+LoadedBlock load_block(const std::string& mechanics, double t_end, double interval, const std::string& top = "") {
   const std::string s =
       "[domain]\nrectangle = [0.0, 0.0, 1.0, 2.0]\n[mesh]\nsize = 0.1\n[physics]\nmechanics = true\n"
       "[rock]\ndensity = 2500.0\nyoung_modulus = 10e9\npoisson_ratio = 0.25\n[mechanics]\n" + mechanics +
       "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nbox = [-0.01, -0.01, 0.11, 0.01]\nfix_x = true\n"
-      "[[boundary]]\nside = \"top\"\ntraction = [0.0, -5e6]\n[time]\nend = " + std::to_string(t_end) +
+      "[[boundary]]\nside = \"top\"\ntraction = [0.0, -5e6]\n" + top + "[time]\nend = " + std::to_string(t_end) +
       "\noutput_interval = " + std::to_string(interval) + "\nmax_outputs = 1e5\n";
   const Model m = test::model_from_scene(s);
   LoadedBlock b;
@@ -673,6 +673,30 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   for (std::size_t i = at(d, 1.5 * T1); i < d.uy.size(); ++i) swing = std::fmax(swing, std::fabs(d.uy[i] / settled - 1));
   std::printf("block, dynamic: largest departure from the settled value between 1.5 and 2.5 T1: %.0f%%\n", 100 * swing);
   EXPECT_GT(swing, 0.1);
+}
+
+TEST(MechanicsModule, QuasiStaticDefaultTracksALoadRampedOverTwentyPeriods) {
+  // The block's top traction rises linearly over 20 periods of its lowest mode: from 2 T1 on the top
+  // follows the static answer of the load of the moment within 1 % of the final one (the damping's lag
+  // is about 2 xi / (omega_1 T_ramp) = 0.8 %).
+  const double elastic = 5e6 * 2.0 * (1 - 0.25 * 0.25) / 10e9;
+  const double T1 = 4 * 2.0 / std::sqrt(10e9 / (2500 * (1 - 0.25 * 0.25))), ramp = 20 * T1;
+  char top[64];
+  std::snprintf(top, sizeof top, "ramp = %.9g\n", ramp);
+  const LoadedBlock q = load_block("", 24 * T1, T1 / 4, top);
+  double worst = 0, lag = 0;
+  for (std::size_t i = 0; i < q.t.size(); ++i) {
+    if (q.t[i] < 2 * T1) continue;
+    const double target = elastic * std::fmin(q.t[i] / ramp, 1.0);
+    worst = std::fmax(worst, std::fabs(q.uy[i] - target) / elastic);
+    if (q.t[i] < ramp) lag = std::fmax(lag, (target - q.uy[i]) / elastic);
+  }
+  std::printf("ramp over 20 T1: largest departure from the static answer %.2f%% of the final one (lag during "
+              "the ramp %.2f%%); at the end %.5g mm against %.5g mm\n",
+              100 * worst, 100 * lag, 1e3 * q.uy.back(), 1e3 * elastic);
+  ASSERT_GT(q.t.back(), 23 * T1);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_NEAR(q.uy.back(), elastic, 0.01 * elastic);
 }
 
 TEST(MechanicsModule, MassScalingSlowsTheInertiaNotTheWeight) {

@@ -113,7 +113,21 @@ struct BoundaryView {
   Span<const real> velocity;     // 6 per row: vx, vy per corner
   Span<const real> load;         // 6 per row: fx, fy per corner [N/m]
   Span<real> reaction;           // 6 per row
+  Span<const real> ramped;       // 6 per row: a load that rises linearly over `ramp` (tractions with a ramp)
+  Span<const real> ramp;         // 3 per row: its ramp time [s] (0: none)
 };
+
+/// The load on boundary corner k (3 row + m) at time t: the dead load plus the ramped one's share.
+HFDEM_HD inline void boundary_load(const BoundaryView& bv, idx k, real t, real& fx, real& fy) {
+  fx = bv.load[2 * k];
+  fy = bv.load[2 * k + 1];
+  const real T = bv.ramp.size > 0 ? bv.ramp[k] : 0.0;
+  if (T > 0) {
+    const real f = t < T ? t / T : 1.0;
+    fx += f * bv.ramped[2 * k];
+    fy += f * bv.ramped[2 * k + 1];
+  }
+}
 
 /// Contact forces gathered by the triangles (contact.hpp): per triangle a row of 3 corner ranges of
 /// slots into the pair force buffer; empty when contact is off.
@@ -143,7 +157,7 @@ HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
 /// gravity, mass damping, then v += dt f/m and x += dt v for its own corners.
 template <class B>
 void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, ContactGather cg, PoreLoad pl,
-          Material mat, real gy, real mass_damping, real dt) {
+          Material mat, real gy, real mass_damping, real t_now, real dt) {
   forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
     real x[3], y[3], vx[3], vy[3], s[3], fx[3], fy[3];
     for (int m = 0; m < 3; ++m) {
@@ -186,8 +200,10 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
       std::int8_t fix = 0;
       if (r >= 0) {
         const idx k = 3 * r + m;
-        gx_m += bv.load[2 * k];
-        gy_m += bv.load[2 * k + 1];
+        real lx, ly;
+        boundary_load(bv, k, t_now, lx, ly);
+        gx_m += lx;
+        gy_m += ly;
         fix = bv.fix[k];
         bv.reaction[2 * k] = (fix & 1) ? -gx_m : 0.0;  // what the constraint exerts (no damping force)
         bv.reaction[2 * k + 1] = (fix & 2) ? -gy_m : 0.0;
@@ -321,14 +337,16 @@ real unbalanced_force(B b, TriangleView t, BoundaryView bv, Span<const real> vx0
 /// Sum of the applied force magnitudes per corner: dead loads, the reactions of the constraints, and
 /// gravity [N/m] (the unbalanced-force ratio's denominator).
 template <class B>
-real applied_force(B b, TriangleView t, BoundaryView bv, real gy) {
+real applied_force(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
   return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
     real s = 3 * t.mass[e] * fabs(gy);
     const idx r = t.bc[e];
     if (r >= 0)
       for (int m = 0; m < 3; ++m) {
         const idx k = 3 * r + m;
-        s += sqrt(bv.load[2 * k] * bv.load[2 * k] + bv.load[2 * k + 1] * bv.load[2 * k + 1]) +
+        real lx, ly;
+        boundary_load(bv, k, t_now, lx, ly);
+        s += sqrt(lx * lx + ly * ly) +
              sqrt(bv.reaction[2 * k] * bv.reaction[2 * k] + bv.reaction[2 * k + 1] * bv.reaction[2 * k + 1]);
       }
     return s;

@@ -129,7 +129,7 @@ void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::Fl
     contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
                     su.contact_params, h);
   mechanics::step(b, me.triangles(), me.boundary(), me.j_force.cspan(), me.gather(), pore, su.material, su.gravity_y,
-                  mass_damping, h);
+                  mass_damping, t, h);
   if (me.v_end.size() > 0)
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
                            me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h);
@@ -189,7 +189,7 @@ class MechanicsModule final : public Module<B> {
   void advance(const StepInfo& s) override {
     step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
     if (measure_) {  // the unbalanced force of the step after a check
-      const real applied = mechanics::applied_force(b_, me_.triangles(), me_.boundary(), su_.gravity_y);
+      const real applied = mechanics::applied_force(b_, me_.triangles(), me_.boundary(), su_.gravity_y, s.t);
       const real left = mechanics::unbalanced_force(b_, me_.triangles(), me_.boundary(), me_.vx_before.cspan(),
                                                     me_.vy_before.cspan(), c_, s.h);
       ratio_ = applied > 0 ? left / applied : -1;
