@@ -24,8 +24,8 @@ ROCK = dict(
     young_modulus=20e9, poisson_ratio=0.2, density=2700.0, tensile_strength=7e6, cohesion=56e6,
     friction_angle=30.0, fracture_energy_I=20.0, fracture_energy_II=200.0,
 )
-DAMPING = 190.0             # eq 21 viscous damping [Pa s]: mu = G / omega, xi ~ 0.5 at the highest (joint) frequency
-MASS_DAMPING = 5e4          # nodal damping -c m v [1/s]: xi ~ 0.45 of the disc's first mode
+DAMPING = None             # eq 21 viscous damping [Pa s]: mu = G / omega, xi ~ 0.5 at the highest (joint) frequency
+MASS_DAMPING = None          # nodal damping -c m v [1/s]: xi ~ 0.45 of the disc's first mode
 
 
 def outline(mesh=None):
@@ -49,6 +49,12 @@ def flat_box(top):
     half = r * math.sin(alpha) + 0.1e-3
     yf = r * math.cos(alpha)
     return [-half, yf - 0.05e-3, half, r + 1e-3] if top else [-half, -r - 1e-3, half, -yf + 0.05e-3]
+
+
+def mech_block(damping, mass_damping):
+    """The [mechanics] table: only the knobs set (None: the solver's default)."""
+    lines = [f"{k} = {v!r}" for k, v in (("damping", damping), ("mass_damping", mass_damping)) if v is not None]
+    return "[mechanics]\n" + "\n".join(lines) + "\n" if lines else ""
 
 
 def scene_text(velocity=VELOCITY, end=END, mesh=MESH, outputs=OUTPUTS, mass_damping=MASS_DAMPING, damping=DAMPING):
@@ -80,10 +86,7 @@ fracturing = true
 [rock]
 {rock}
 
-[mechanics]
-damping = {damping!r}
-mass_damping = {mass_damping!r}
-
+{mech_block(damping, mass_damping)}
 [time]
 end = {end!r}
 output_interval = {float("%.6g" % (end / outputs))!r}
