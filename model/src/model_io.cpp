@@ -284,7 +284,7 @@ void check_params(const Params& p, const std::string& f) {
   need(p.damping >= 0 || p.damping == -1, "damping", p.damping, ">= 0 (-1: default)");
   need(p.mass_damping >= 0 || p.mass_damping == -1, "mass_damping", p.mass_damping, ">= 0 (-1: default)");
   need(p.joint_penalty > 0, "joint_penalty", p.joint_penalty, "> 0");
-  need(p.intact_penalty >= 0, "intact_penalty", p.intact_penalty, ">= 0");
+  need(p.intact_penalty >= 0 && std::isfinite(p.intact_penalty), "intact_penalty", p.intact_penalty, ">= 0, finite");
   need(p.permeability_beta >= 0, "permeability_beta", p.permeability_beta, ">= 0");
   need(p.permeability_beta == 0 || p.permeability_modulus > 0, "permeability_modulus", p.permeability_modulus,
        "> 0 with permeability_beta");

@@ -154,7 +154,11 @@ void set_vertex_groups(const Model& m, MechanicsSetup& s) {
     if (ends[v].empty()) continue;
     const auto& cs = corners[v];
     auto local = [&](idx c) {
-      return static_cast<std::int8_t>(std::find(cs.begin(), cs.end(), c) - cs.begin());
+      const auto at = std::find(cs.begin(), cs.end(), c);
+      if (at == cs.end())
+        throw Error("model: joint corner " + std::to_string(c) + " is not at mesh vertex " + std::to_string(v) +
+                    " of its partner (inconsistent joint topology)");
+      return static_cast<std::int8_t>(at - cs.begin());
     };
     for (idx code : ends[v]) {
       const idx j = code / 2, e = code % 2;  // end 0: a0 and b1; end 1: a1 and b0

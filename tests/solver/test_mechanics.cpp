@@ -105,6 +105,53 @@ TEST(JointsUnit, ModeICurvePeaksAtTheStrengthAndEnclosesTheFractureEnergy) {
   EXPECT_EQ(damage, 1.0);
 }
 
+namespace {
+template <class T>
+Span<T> span_of(std::vector<T>& v) {
+  return {v.data(), static_cast<idx>(v.size())};
+}
+template <class T>
+Span<const T> cspan_of(const std::vector<T>& v) {
+  return {v.data(), static_cast<idx>(v.size())};
+}
+}  // namespace
+
+TEST(JointsUnit, ReleasedImplicitJointDissipatesTheFractureEnergyAtAnyOpeningRate) {
+  // One joint (L = 1 m) pulled open at a constant rate through the joint kernel: implicit while intact
+  // (kn = 1e4 E / L), released at the strength to the explicit law (10 E / L). The traction work must be
+  // G_I L however far a step overshoots the peak opening (1e-8 m here).
+  const joints::JointMaterial mat{1e6, 5e6, 0.5, 100.0, 500.0};
+  for (double per_step : {1e-9, 1e-8, 1e-7}) {
+    for (double intact : {1e4, 0.0}) {
+      std::vector<real> x{0, 1, 1, 0}, y(4, 0.0), vx(4, 0.0), vy(4, 0.0);  // a0, a1, b0 (on a1), b1 (on a0)
+      std::vector<idx> corner{0, 1, 2, 3};
+      std::vector<real> length0{1}, damage{0}, slip{0, 0}, break_time{-1}, work{0}, force(8, 0.0);
+      std::vector<real> shift(4, 0.0), spring(6, 0.0);
+      std::vector<std::int8_t> material{0}, mode{joints::kIntact}, implicit{1};
+      const std::vector<joints::JointMaterial> table{mat};
+      const joints::JointView jv{1, cspan_of(corner), cspan_of(length0), cspan_of(material), span_of(damage),
+                                 span_of(slip), span_of(break_time), span_of(work), span_of(mode), cspan_of(implicit),
+                                 span_of(shift), span_of(spring)};
+      joints::Loading ld;
+      ld.young = 1e10;
+      ld.intact_penalty = intact;
+      const double dt = 1e-6, end = 1.2 * 2 * mat.g1 / mat.tensile;
+      for (long long i = 1; i * per_step <= end; ++i) {
+        for (int c : {2, 3}) {  // side 1 moves along -y, the joint's normal: opening
+          y[c] = -per_step * static_cast<double>(i);
+          vy[c] = -per_step / dt;
+        }
+        joints::forces(Cpu{}, jv, cspan_of(x), cspan_of(y), cspan_of(vx), cspan_of(vy), cspan_of(table), ld, 0.0, dt,
+                       span_of(force));
+      }
+      std::printf("joint opened %.0e m per step, intact_penalty %g: work %.6g J/m against G_I L %.6g (%+.3f%%)\n",
+                  per_step, intact, work[0], mat.g1, 100 * (work[0] / mat.g1 - 1));
+      EXPECT_EQ(damage[0], 1.0);
+      EXPECT_NEAR(work[0], mat.g1, 2e-3 * mat.g1) << per_step << " m per step, intact_penalty " << intact;
+    }
+  }
+}
+
 TEST(JointsUnit, ShearStrengthIsMohrCoulombAndBrokenFacesSlideAtTheFrictionLimit) {
   const joints::JointMaterial m{1e6, 2e6, std::tan(30 * M_PI / 180), 20.0, 100.0};
   const joints::LawParams p{1e12, 1e12, 0};
@@ -130,17 +177,6 @@ TEST(JointsUnit, ShearStrengthIsMohrCoulombAndBrokenFacesSlideAtTheFrictionLimit
   EXPECT_EQ(sn, 0.0);
   EXPECT_EQ(tau, 0.0);
 }
-
-namespace {
-template <class T>
-Span<T> span_of(std::vector<T>& v) {
-  return {v.data(), static_cast<idx>(v.size())};
-}
-template <class T>
-Span<const T> cspan_of(const std::vector<T>& v) {
-  return {v.data(), static_cast<idx>(v.size())};
-}
-}  // namespace
 
 TEST(JointsUnit, FluidPushesTheWallsApartAndDragsBothAlongTheFlow) {
   // One open broken joint of length 1 along x, side 1 below side 0; fracture pressures p0 > p1 at its

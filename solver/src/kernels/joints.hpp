@@ -43,9 +43,12 @@ HFDEM_HD inline void softening(const EndInput& in, const LawParams& p, const Joi
   const real st = in.tau0 / p.kt + in.dt;
   const real sn_el = p.kn * o;
   const real fs = m.cohesion + (sn_el < 0 ? -sn_el * m.tan_phi : 0.0);
-  const real kp = k_peak > 0 ? k_peak : p.kn;
-  const real onp = m.tensile / p.kn, onc = 2 * m.g1 / fmax(m.tensile, 1e-300) + onp - m.tensile / kp;
-  const real otp = fs / p.kt, otc = 2 * m.g2 / fmax(fs, 1e-300) + otp - fs / kp;
+  const real onp = m.tensile / p.kn, otp = fs / p.kt;
+  real onc = 2 * m.g1 / fmax(m.tensile, 1e-300), otc = 2 * m.g2 / fmax(fs, 1e-300);
+  if (k_peak > 0) {  // the released branch keeps the past-peak lengths of the stiffer law
+    onc += onp - m.tensile / k_peak;
+    otc += otp - fs / k_peak;
+  }
   o_r = (o > onp) ? (onc > onp ? (o - onp) / (onc - onp) : 1.0) : 0.0;
   s_r = (fabs(st) > otp) ? (otc > otp ? (fabs(st) - otp) / (otc - otp) : 1.0) : 0.0;
 }
@@ -172,9 +175,14 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
         }
       };
       measure();
-      if (!released && d > 0) {  // release: offsets such that kn (o - shift) is the traction ki o of now
+      if (!released && d > 0) {
+        // Release: offsets such that kn (o - shift) is the traction ki o of now, up to the strength; past
+        // it (the step overshot) the opening past the peak carries over instead, so D stays as measured.
         for (int i = 0; i < 2; ++i) {
-          const real sh_n = in[i].dn * (1 - ki / kn), sh_t = in[i].dt * (1 - ki / kn);
+          const real tn = sn0 + ki * in[i].dn, tt = tau0 + ki * in[i].dt;
+          const real fs = mat.cohesion + (tn < 0 ? -tn * mat.tan_phi : 0.0);
+          const real tn_c = fmin(tn, mat.tensile), tt_c = fmax(-fs, fmin(tt, fs));
+          const real sh_n = (tn_c - sn0) / ki * (1 - ki / kn), sh_t = (tt_c - tau0) / ki * (1 - ki / kn);
           j.shift[4 * k + 2 * i] = sh_n;
           j.shift[4 * k + 2 * i + 1] = sh_t;
           in[i].dn -= sh_n;
@@ -182,6 +190,7 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
         }
         released = true;
         p = LawParams{kn, kn, ld.beta * kn};
+        d = damage;
         measure();
       }
       if (d >= 1) {
@@ -317,8 +326,10 @@ void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, 
     const idx r = bc[first / 3];
     const std::int8_t f = r >= 0 ? fix[3 * r + first % 3] : 0;
     if (f == 3) return;
-    real a[kMaxFan * kMaxFan], bx[kMaxFan], by[kMaxFan];
-    for (idx p = 0; p < n * n; ++p) a[p] = 0;
+    // The lower triangle of the vertex's matrix, packed by rows: entry (r, c), c <= r, at r (r + 1) / 2 + c.
+    real a[kMaxFan * (kMaxFan + 1) / 2], bx[kMaxFan], by[kMaxFan];
+    auto at = [](idx r, idx c) { return r * (r + 1) / 2 + c; };
+    for (idx p = 0; p < n * (n + 1) / 2; ++p) a[p] = 0;
     const real s = dt * dt + dt * beta;
     bool any = false;
     for (idx q = 0; q < nq; ++q) {
@@ -327,16 +338,15 @@ void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, 
       if (!(k > 0)) continue;
       any = true;
       const int la = v.end_local[2 * (q0 + q)], lb = v.end_local[2 * (q0 + q) + 1];
-      a[la * n + la] += s * k;
-      a[lb * n + lb] += s * k;
-      a[la * n + lb] -= s * k;
-      a[lb * n + la] -= s * k;
+      a[at(la, la)] += s * k;
+      a[at(lb, lb)] += s * k;
+      a[la > lb ? at(la, lb) : at(lb, la)] -= s * k;
     }
     if (!any) return;
     for (idx p = 0; p < n; ++p) {
       const idx c = v.corner[c0 + p];
       const real m = mass[c / 3];
-      a[p * n + p] += m;
+      a[at(p, p)] += m;
       bx[p] = m * vx[c];
       by[p] = m * vy[c];
     }
@@ -351,33 +361,33 @@ void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, 
       by[la] += gy;
       by[lb] -= gy;
     }
-    // a = L D L^T in place (unit lower L below the diagonal; D kept apart), then both directions at once.
+    // L D L^T in place (unit lower L below the diagonal; D kept apart), then both directions at once.
     real dd[kMaxFan], inv[kMaxFan], w[kMaxFan];
     for (idx c = 0; c < n; ++c) {
-      real d = a[c * n + c];
+      real d = a[at(c, c)];
       for (idx k = 0; k < c; ++k) {
-        w[k] = a[c * n + k] * dd[k];
-        d -= a[c * n + k] * w[k];
+        w[k] = a[at(c, k)] * dd[k];
+        d -= a[at(c, k)] * w[k];
       }
       dd[c] = d;
       inv[c] = 1 / d;
       for (idx r2 = c + 1; r2 < n; ++r2) {
-        real o = a[r2 * n + c];
-        for (idx k = 0; k < c; ++k) o -= a[r2 * n + k] * w[k];
-        a[r2 * n + c] = o * inv[c];
+        real o = a[at(r2, c)];
+        for (idx k = 0; k < c; ++k) o -= a[at(r2, k)] * w[k];
+        a[at(r2, c)] = o * inv[c];
       }
     }
     for (idx r2 = 0; r2 < n; ++r2)
       for (idx k = 0; k < r2; ++k) {
-        bx[r2] -= a[r2 * n + k] * bx[k];
-        by[r2] -= a[r2 * n + k] * by[k];
+        bx[r2] -= a[at(r2, k)] * bx[k];
+        by[r2] -= a[at(r2, k)] * by[k];
       }
     for (idx r2 = n - 1; r2 >= 0; --r2) {
       bx[r2] *= inv[r2];
       by[r2] *= inv[r2];
       for (idx k = r2 + 1; k < n; ++k) {
-        bx[r2] -= a[k * n + r2] * bx[k];
-        by[r2] -= a[k * n + r2] * by[k];
+        bx[r2] -= a[at(k, r2)] * bx[k];
+        by[r2] -= a[at(k, r2)] * by[k];
       }
     }
     for (idx p = 0; p < n; ++p) {
