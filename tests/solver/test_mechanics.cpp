@@ -711,6 +711,40 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   EXPECT_GT(swing, 0.1);
 }
 
+TEST(MechanicsModule, JointsAtAVertexOfMoreThanSixteenCornersStayExplicitAndTheRunHolds) {
+  // A fan of 20 triangles around the origin: its 20 joints (the spokes) meet at a vertex of 20 corners,
+  // more than the vertex solve takes; they stay explicit at joint_penalty, and the fan, its rim fixed
+  // (every rim edge is labelled "left"), runs under its weight.
+  const std::string scene = mech_scene("[[boundary]]\nside = \"left\"\nfix_x = true\nfix_y = true\n"
+                                       "[time]\nend = 0.01\noutput_interval = 0.005\n",
+                                       "-1.0, -1.0, 1.0, 1.0", "gravity = true\n");
+  const mesher::Scene sc = mesher::parse_scene(scene, "fan.toml");
+  mesher::TriMesh t;
+  const int n = 20;
+  t.x.push_back(0);
+  t.y.push_back(0);
+  for (int k = 0; k < n; ++k) {
+    t.x.push_back(std::cos(2 * M_PI * k / n));
+    t.y.push_back(std::sin(2 * M_PI * k / n));
+  }
+  for (int k = 0; k < n; ++k) {
+    const std::int32_t a = 1 + k, b = 1 + (k + 1) % n;
+    t.tri.insert(t.tri.end(), {0, a, b});
+    t.labels[{std::min(a, b), std::max(a, b)}] = mesher::Pslg::Edge{a, b, mesher::Owner::Boundary, 0};
+  }
+  const Model m = mesher::build_model(sc, t);
+  const MechanicsSetup su = make_mechanics_setup(m);
+  ASSERT_EQ(m.n_joints(), n);
+  EXPECT_EQ(su.fan_fallback, n);
+  for (idx j = 0; j < n; ++j) EXPECT_EQ(su.j_implicit[j], 0);
+  const std::string dir = test::temp_dir();
+  const RunOptions o = test::written_model(m, dir);
+  const RunReport r = run_cpu(m, o);
+  EXPECT_EQ(r.status, "completed");
+  const auto uy = test::output_field(o.results_path, -1, schema::kDisplacementY);
+  for (double u : uy) EXPECT_TRUE(std::isfinite(u));
+}
+
 TEST(MechanicsModule, QuasiStaticDefaultTracksALoadRampedOverTwentyPeriods) {
   // The block's top traction rises linearly over 20 periods of its lowest mode: from 2 T1 on the top
   // follows the static answer of the load of the moment within 1 % of the final one (the damping's lag
