@@ -82,7 +82,7 @@ SCENES = [
     ("sudden-load-on-a-free-body", block_scene(load=1e6, end=0.002, boundaries=""), False, 300, True),
     ("dynamic-regime-sudden-load", block_scene(mechanics='regime = "dynamic"\n', load=5e6, end=0.005), False, 300, True),
     # Undamped (dynamic, damping 0): a drifting integrator would pump energy in over 1e7 steps.
-    ("long-run-1e7-steps-undamped", block_scene(mechanics='regime = "dynamic"\ndamping = 0.0\n', load=1e6, end=200.0,
+    ("long-run-1e7-steps-undamped", block_scene(mechanics='regime = "dynamic"\ndamping = 0.0\n', load=1e6, end=250.0,
                                                 size=0.5), False, 900, False),
 ]
 
