@@ -1,4 +1,5 @@
-// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures), ParaView series (vtk) and a summary (info).
+// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures, quasi-static), ParaView series (vtk) and a
+// summary (info).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 
 #include "error.hpp"
 #include "fractures.hpp"
+#include "h5file.hpp"
 #include "loads.hpp"
 #include "results.hpp"
 #include "schema.hpp"
@@ -28,6 +30,8 @@ const char* kUsage =
     "                                      broken_length,wing_a,wing_b,max_aperture (hydraulic fracture\n"
     "                                      per output)\n"
     "  vtk   -o DIR                                      -> DIR/results.pvd + one .vtu per output\n"
+    "  quasi-static [-o FILE]           -> time,mass_damping,omega1,unbalanced_force_ratio,\n"
+    "                                      kinetic_energy_ratio (quasi-static mechanics, per output)\n"
     "  info                                              -> what the file holds\n"
     "Fields for line/probe: pore_pressure, fracture_pressure, fracture_fluid, aperture,\n"
     "  displacement_x, displacement_y, velocity_x, velocity_y, stress_xx, stress_yy, stress_xy, damage,\n"
@@ -158,6 +162,23 @@ int cmd_fractures(const Args& a) {
   return 0;
 }
 
+/// The quasi-static regime's state per output (schema kQuasiStatic): damping, omega_1, unbalanced-force
+/// ratio, kinetic over strain energy.
+int cmd_quasi_static(const Args& a) {
+  const Results r = open_results(a.file);
+  if (!r.has(schema::kQuasiStatic))
+    throw Error(r.path + ": no " + std::string(schema::kQuasiStatic) +
+                " in these results (written with mechanics in the quasi-static regime without a scene mass_damping)");
+  std::ostringstream o;
+  o << "time,mass_damping,omega1,unbalanced_force_ratio,kinetic_energy_ratio\n";
+  for (std::size_t i = 0; i < r.times.size(); ++i) {
+    const std::vector<double> q = r.field(i, schema::kQuasiStatic);
+    o << num(r.times[i]) << "," << num(q[0]) << "," << num(q[1]) << "," << num(q[2]) << "," << num(q[3]) << "\n";
+  }
+  emit(a, o.str());
+  return 0;
+}
+
 int cmd_info(const Args& a) {
   const Results r = open_results(a.file);
   const Model& m = r.model;
@@ -166,6 +187,17 @@ int cmd_info(const Args& a) {
               r.times.front(), r.times.back());
   for (const auto& f : r.fields) std::printf(" %s", f.c_str());
   std::printf("\n");
+  {  // the run's summary numbers that say whether a quasi-static run was quasi-static
+    h5::Handle file = h5::open_read(a.file);
+    if (h5::exists(file.id(), schema::kSummary)) {
+      h5::Handle s = h5::open_group(file.id(), schema::kSummary, a.file);
+      std::string line;
+      for (const char* k : {"steps", "kinetic_energy_ratio", "unbalanced_force_ratio", "mass_damping", "mass_scaling"})
+        if (h5::has_attr(s.id(), k)) line += std::string(" ") + k + " " + num(h5::get_double(s.id(), k, a.file));
+      if (h5::has_attr(s.id(), "status")) line = " status \"" + h5::get_string(s.id(), "status", a.file) + "\"" + line;
+      if (!line.empty()) std::printf("  summary:%s\n", line.c_str());
+    }
+  }
   if (!r.mechanics()) return 0;
   std::printf("  mechanics fields:");
   for (const auto& f : r.fields) {
@@ -212,9 +244,10 @@ int main(int argc, char** argv) {
         {"loads", {"-o"}},
         {"fractures", {"-o"}},
         {"vtk", {"-o"}},
+        {"quasi-static", {"-o"}},
         {"info", {}}};
     auto it = allowed.find(a.sub);
-    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, vtk, info)");
+    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, vtk, quasi-static, info)");
     for (int i = 2; i < argc; ++i) {
       const std::string s = argv[i];
       if (!s.empty() && s[0] == '-') {
@@ -234,6 +267,7 @@ int main(int argc, char** argv) {
     if (a.sub == "loads") return cmd_loads(a);
     if (a.sub == "fractures") return cmd_fractures(a);
     if (a.sub == "vtk") return cmd_vtk(a);
+    if (a.sub == "quasi-static") return cmd_quasi_static(a);
     return cmd_info(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hfdem-post: error: %s\n", e.what());

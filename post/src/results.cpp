@@ -24,6 +24,7 @@ const std::vector<FieldInfo>& known_fields() {
       {kBreakTime, Location::Joint, "s"},            {kBreakMode, Location::Joint, "-"},
       {kSlip, Location::JointPair, "m"},             {kJointWork, Location::Joint, "J/m"},
       {kBoundaryForce, Location::BoundaryEntry, "N/m"},
+      {kJointShift, Location::JointQuad, "m"},       {kQuasiStatic, Location::RunState, "-"},
   };
   return k;
 }
@@ -44,11 +45,16 @@ std::size_t field_length(const Model& m, Location loc) {
     case Location::Joint: return static_cast<std::size_t>(m.n_joints());
     case Location::JointPair: return 2 * static_cast<std::size_t>(m.n_joints());
     case Location::BoundaryEntry: return 2 * static_cast<std::size_t>(m.n_mech_bc());
+    case Location::JointQuad: return 4 * static_cast<std::size_t>(m.n_joints());
+    case Location::RunState: return 5;
   }
   return 0;
 }
 
-bool sampleable(Location loc) { return loc != Location::JointPair && loc != Location::BoundaryEntry; }
+bool sampleable(Location loc) {
+  return loc != Location::JointPair && loc != Location::BoundaryEntry && loc != Location::JointQuad &&
+         loc != Location::RunState;
+}
 
 const char* location_name(Location loc) {
   switch (loc) {
@@ -60,6 +66,8 @@ const char* location_name(Location loc) {
     case Location::Joint: return "per joint";
     case Location::JointPair: return "2 per joint";
     case Location::BoundaryEntry: return "2 per boundary entry";
+    case Location::JointQuad: return "4 per joint";
+    case Location::RunState: return "5 per output";
   }
   return "";
 }

@@ -17,6 +17,8 @@ enum class Location {
   Joint,          // one per joint
   JointPair,      // two per joint
   BoundaryEntry,  // two (x, y) per mechanical [[boundary]] entry index
+  JointQuad,      // four per joint
+  RunState,       // five values for the whole run (quasi_static_state)
 };
 
 /// Hydraulic aperture per fracture segment [m] (coupled fracture flow + mechanics runs). Named here until

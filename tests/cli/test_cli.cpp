@@ -438,6 +438,31 @@ TEST_F(Cli, PostLoadsEndToEnd) {
   EXPECT_GT(fx, 0.0);
 }
 
+TEST_F(Cli, PostQuasiStaticListsTheRegimesStatePerOutputAndInfoTheSummary) {
+  make_mech_results();
+  const Outcome p = run("hfdem-post", "quasi-static mech.h5 -o qs.csv");
+  ASSERT_EQ(p.rc, 0) << p.err;
+  const auto rows = lines_of(slurp(path("qs.csv")));
+  ASSERT_EQ(rows.size(), 1u + 3);  // header + 3 outputs
+  EXPECT_EQ(rows[0], "time,mass_damping,omega1,unbalanced_force_ratio,kinetic_energy_ratio");
+  double t = 0, c = 0, w = 0, ratio = 0, ke = 0;
+  ASSERT_EQ(std::sscanf(rows.back().c_str(), "%lf,%lf,%lf,%lf,%lf", &t, &c, &w, &ratio, &ke), 5) << rows.back();
+  EXPECT_NEAR(t, 2e-4, 1e-15);
+  EXPECT_GT(c, 0.0);  // the adaptive damping is on
+  const Outcome i = run("hfdem-post", "info mech.h5");
+  ASSERT_EQ(i.rc, 0) << i.err;
+  EXPECT_THAT(i.out, ::testing::HasSubstr("summary: status \"completed\""));
+  EXPECT_THAT(i.out, ::testing::HasSubstr("kinetic_energy_ratio"));
+}
+
+TEST_F(Cli, PostQuasiStaticWithoutTheRegimesStateIsOneLine) {
+  make_model();
+  ASSERT_EQ(run("hfdem-solve", "model.h5 -o results.h5 --threads 1 --quiet").rc, 0);
+  const Outcome r = run("hfdem-post", "quasi-static results.h5 -o qs.csv");
+  expect_one_line_failure(r, "hfdem-post", "no quasi_static_state");
+  EXPECT_FALSE(fs::exists(path("qs.csv")));
+}
+
 TEST_F(Cli, PostLoadsWithoutMechanicsIsOneLine) {
   make_model();
   ASSERT_EQ(run("hfdem-solve", "model.h5 -o results.h5 --threads 1 --quiet").rc, 0);
