@@ -195,6 +195,7 @@ TEST(Coupling, PressurizedStaticCrackOpensAsSneddonsEllipse) {
   // The coupled run settles to the static answer of its mesh (the pressure's 1 % spread aside); that answer
   // is 7 % below Sneddon at c / 10 along the crack (docs/verification.md: -4.7 % at c / 40).
   EXPECT_NEAR(w, fe, 0.02 * fe);
+  EXPECT_GT(test::summary_value(o.results_path, "fluid_wall_omega_dt"), 0.0);  // the wet faces are seen
 }
 
 namespace {

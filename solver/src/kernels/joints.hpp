@@ -261,6 +261,27 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
   });
 }
 
+/// Largest angular frequency^2 of the fracture fluid's wall spring, K_w L / (4 a) per wet joint end
+/// between its two wall corners (p = K_w (F - V) / V on the faces, eq 3 and 23, explicit in the solid's
+/// step): over broken joints whose fracture node holds pressure > 0, a the joint's segment aperture.
+template <class B>
+real fluid_wall_omega2(B b, JointView j, FluidLoad fluid, Span<const real> mass, real bulk_modulus) {
+  if (fluid.end_node.size == 0 || fluid.segment.size == 0) return 0;
+  return reduce_max(b, j.count, 0.0, HFDEM_LAMBDA(idx k) {
+    const idx sg = fluid.segment[k];
+    if (j.damage[k] < 1 || sg < 0 || !(fluid.aperture[sg] > 0)) return 0.0;
+    const real ma = mass[j.corner[4 * k] / 3], mb = mass[j.corner[4 * k + 2] / 3];
+    real w = 0;
+    for (int i = 0; i < 2; ++i) {
+      const idx fn = fluid.end_node[2 * k + i];
+      if (fn < 0 || !(fluid.pressure[fn] > 0)) continue;
+      const real kf = bulk_modulus * j.length0[k] / (4 * fluid.aperture[sg]);
+      w = fmax(w, kf * (1 / ma + 1 / mb));
+    }
+    return w;
+  });
+}
+
 /// Elastic energy held by the joints (penalty springs, both ends) [J/m].
 template <class B>
 real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Span<const JointMaterial> table,

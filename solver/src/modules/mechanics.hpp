@@ -185,6 +185,7 @@ class MechanicsModule final : public Module<B> {
     }
   }
   StepWish stable_step() override { return {p_.dt_safety * su_.critical_dt, false}; }
+  void set_step(real dt) override { h_ = dt; }
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
     step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
@@ -198,6 +199,10 @@ class MechanicsModule final : public Module<B> {
   }
   void check(double t, long long step, real) override {
     check_mechanics(b_, me_, su_, t, step);
+    if (fluid_.segment.size > 0) {  // the fluid's wall spring is explicit: how near its stability limit
+      const real w2 = joints::fluid_wall_omega2(b_, me_.joints(), fluid_, me_.mass.cspan(), p_.fluid_bulk_modulus);
+      fluid_omega_dt_ = std::fmax(fluid_omega_dt_, std::sqrt(w2) * h_);
+    }
     if (su_.adaptive_damping && step % 64 == 0) adapt_damping();  // every 64 steps, not at outputs
     if (su_.contact &&
         (mechanics::max_moved(b_, me_.x.cspan(), me_.y.cspan(), me_.x_search.cspan(), me_.y_search.cspan()) >
@@ -232,6 +237,7 @@ class MechanicsModule final : public Module<B> {
     nums["mass_damping"] = c_;
     nums["mass_scaling"] = p_.mass_scaling;
     nums["kinetic_energy_ratio"] = energy_ratio(nums["kinetic_energy"], nums["strain_energy"]);
+    if (fluid_.segment.size > 0) nums["fluid_wall_omega_dt"] = fluid_omega_dt_;
     if (su_.adaptive_damping) {
       nums["omega1_estimate"] = omega1_;
       nums["unbalanced_force_ratio"] = ratio_;
@@ -296,6 +302,7 @@ class MechanicsModule final : public Module<B> {
   mechanics::PoreLoad pore_{};
   real c_;                         // mass damping of the next steps [1/s]
   real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
+  real h_ = 0, fluid_omega_dt_ = 0;  // the run's step; the largest omega dt of the fluid's wall spring so far
   bool measure_ = false, restarted_ = false;
 };
 
