@@ -112,6 +112,12 @@ class Cli : public ::testing::Test {
   }
 
   /// A tiny mechanics run (1 x 0.2 m bar, left fixed in x, right pulled at 0.5 m/s) at dir/mech.h5.
+  /// The smoke scene's model and its flow-only results.h5.
+  void make_flow_results() {
+    make_model();
+    ASSERT_EQ(run("hfdem-solve", "model.h5 -o results.h5 --threads 1 --quiet").rc, 0);
+  }
+
   void make_mech_results() {
     write("mech.toml", kMechScene);
     const Outcome m = run("hfdem-mesh", "mech.toml -o mech_model.h5 --quiet");
@@ -456,16 +462,14 @@ TEST_F(Cli, PostQuasiStaticListsTheRegimesStatePerOutputAndInfoTheSummary) {
 }
 
 TEST_F(Cli, PostQuasiStaticWithoutTheRegimesStateIsOneLine) {
-  make_model();
-  ASSERT_EQ(run("hfdem-solve", "model.h5 -o results.h5 --threads 1 --quiet").rc, 0);
+  make_flow_results();
   const Outcome r = run("hfdem-post", "quasi-static results.h5 -o qs.csv");
   expect_one_line_failure(r, "hfdem-post", "no quasi_static_state");
   EXPECT_FALSE(fs::exists(path("qs.csv")));
 }
 
 TEST_F(Cli, PostLoadsWithoutMechanicsIsOneLine) {
-  make_model();
-  ASSERT_EQ(run("hfdem-solve", "model.h5 -o results.h5 --threads 1 --quiet").rc, 0);
+  make_flow_results();
   const Outcome r = run("hfdem-post", "loads results.h5 -o loads.csv");
   expect_one_line_failure(r, "hfdem-post", "no mechanics");
   EXPECT_FALSE(fs::exists(path("loads.csv")));

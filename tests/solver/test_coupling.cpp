@@ -3,7 +3,6 @@
 
 #include <Eigen/Sparse>
 #include <cmath>
-#include <numeric>
 #include <string>
 #include <vector>
 
@@ -87,29 +86,16 @@ double origin_opening(const Model& m, U uy_of) {
   return up / std::fmax(nu, 1) - down / std::fmax(nd, 1);
 }
 
-/// Static small-strain plane-strain FE solution of a model's own mesh (CST, one node per group of corners
-/// joined by non-fracture joints), every boundary vertex fixed, pressure p on the pre-existing fractures'
+/// Static small-strain plane-strain FE solution of a model's own mesh (CST, one node per pore node: the
+/// corners joined by non-fracture joints), every boundary vertex fixed, pressure p on the pre-existing fractures'
 /// faces: the opening at the origin (upper minus lower corner), the static answer the coupled solver must
 /// settle to on that mesh.
 double static_fe_opening(const Model& m, double p, double E, double nu) {
-  const idx nc = 3 * m.n_triangles();
-  std::vector<idx> root(nc);
-  std::iota(root.begin(), root.end(), 0);
-  auto find = [&](idx c) {
-    while (root[c] != c) c = root[c] = root[root[c]];
-    return c;
-  };
+  // The mesher's pore nodes are exactly these groups where no fracture path splits them (none here).
+  EXPECT_TRUE(m.path_tensile.empty());
+  const std::vector<std::int32_t>& node = m.tri_pore;
+  const idx nn = m.n_pore();
   auto corner = [&](idx j, int side, int k) { return 3 * m.joint_tri[2 * j + side] + (m.joint_edge[2 * j + side] + k) % 3; };
-  for (idx j = 0; j < m.n_joints(); ++j)
-    if (static_cast<JointKind>(m.joint_kind[j]) != JointKind::Fracture) {
-      root[find(corner(j, 0, 0))] = find(corner(j, 1, 1));
-      root[find(corner(j, 0, 1))] = find(corner(j, 1, 0));
-    }
-  std::vector<idx> node(nc, -1);
-  idx nn = 0;
-  for (idx c = 0; c < nc; ++c)
-    if (node[find(c)] < 0) node[find(c)] = nn++;
-  for (idx c = 0; c < nc; ++c) node[c] = node[find(c)];
   std::vector<bool> fixed(nn, false);
   for (idx b = 0; b < m.n_bedges(); ++b)
     for (int k = 0; k < 2; ++k) fixed[node[3 * m.bedge_tri[b] + (m.bedge_edge[b] + k) % 3]] = true;

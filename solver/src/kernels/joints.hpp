@@ -220,20 +220,14 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       }
     }
     const real half = 0.5 * len;
-    real vis = damage < 1 ? p.visc : 0.0;  // viscous part of the intact traction
-    real sn_el[2] = {sn[0], sn[1]}, tau_el[2] = {tau[0], tau[1]};
-    if (!released) {  // the vertex solve applies the spring and its viscosity; the in-situ part stays here
-      for (int i = 0; i < 2; ++i) {
-        sn_el[i] = sn[i] - vis * in[i].rn;
-        tau_el[i] = tau[i] - vis * in[i].rt;
+    const real vis = damage < 1 ? p.visc : 0.0;  // viscous part of the intact traction
+    real sn_el[2], tau_el[2];  // the elastic traction, for the work
+    for (int i = 0; i < 2; ++i) {
+      sn_el[i] = sn[i] - vis * in[i].rn;
+      tau_el[i] = tau[i] - vis * in[i].rt;
+      if (!released) {  // the vertex solve applies the spring and its viscosity; the in-situ part stays here
         sn[i] = sn0;
         tau[i] = tau0;
-      }
-      vis = 0;
-    } else {
-      for (int i = 0; i < 2; ++i) {
-        sn_el[i] -= vis * in[i].rn;
-        tau_el[i] -= vis * in[i].rt;
       }
     }
     const bool wet = fluid.end_node.size > 0 && damage >= 1;
