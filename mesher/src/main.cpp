@@ -79,9 +79,9 @@ int main(int argc, char** argv) {
     if (!quiet)
       std::printf(
           "hfdem-mesh: %s -> %s\n  triangles %d, joints %d, vertices %d, pore nodes %d (split %d),\n"
-          "  fracture segments %d, fracture nodes %d, junctions %d, boundary edges %zu\n",
+          "  fracture segments %d, fracture nodes %d, junctions %d (%d by the intersection rule), boundary edges %zu\n",
           scene_path.c_str(), out.c_str(), m.n_triangles(), m.n_joints(), m.n_vertices(), m.n_pore(),
-          m.n_split(), m.n_fsegs(), m.n_fnodes(), m.n_junctions(), m.bedge_tri.size());
+          m.n_split(), m.n_fsegs(), m.n_fnodes(), m.n_junctions(), m.n_rule_junctions(), m.bedge_tri.size());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hfdem-mesh: error: %s\n", e.what());

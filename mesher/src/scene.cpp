@@ -366,6 +366,9 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     f.friction_angle = t.in_range("friction_angle", p.friction_angle, 0, 90, false, true);
     if (t.has("normal_permeability") && t.has("exchange_coefficient"))
       t.fail("exchange_coefficient", "give normal_permeability or exchange_coefficient, not both");
+    const std::string rule = t.string("intersection", "harmonic");
+    if (rule == "open") f.open_crossing = true;
+    else if (rule != "harmonic") t.fail("intersection", "must be \"harmonic\" or \"open\" (got \"" + rule + "\")");
     t.finish();
     s.fractures.push_back(f);
   }

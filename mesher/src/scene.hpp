@@ -18,6 +18,7 @@ struct FractureSpec {
   double aperture = 1e-4;
   double permeability = -1, normal_permeability = -1, exchange_coefficient = -1;  // -1 = unset
   double friction_angle = -1;  // -1 = rock's
+  bool open_crossing = false;  // intersection = "open": joins the branches of other open fractures at one node
 };
 
 struct PathSpec {

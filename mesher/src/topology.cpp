@@ -196,18 +196,61 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
       m.frac_exchange.push_back(-1);
       m.frac_friction.push_back(f.friction_angle >= 0 ? f.friction_angle : s.params.friction_angle);
     }
+  // Segments: one per fracture joint (and path joint with growth), end vertices a -> b.
+  struct Seg {
+    std::int32_t j, a, b, fracture;
+  };
+  std::vector<Seg> segs;
   for (std::int32_t j = 0; j < m.n_joints(); ++j) {
     const auto kind = static_cast<JointKind>(m.joint_kind[j]);
     if (kind != JointKind::Fracture && !(grow && kind == JointKind::Path)) continue;
-    const std::int32_t e0 = m.joint_tri[2 * j], e1 = m.joint_tri[2 * j + 1];
-    const std::int32_t k0 = m.joint_edge[2 * j];
-    const std::int32_t a = m.tri_vertex[3 * e0 + k0], b = m.tri_vertex[3 * e0 + (k0 + 1) % 3];
-    m.fseg_node.push_back(node_of(a));
-    m.fseg_node.push_back(node_of(b));
+    const std::int32_t e0 = m.joint_tri[2 * j], k0 = m.joint_edge[2 * j];
+    segs.push_back({j, m.tri_vertex[3 * e0 + k0], m.tri_vertex[3 * e0 + (k0 + 1) % 3],
+                    kind == JointKind::Path ? nfr + m.joint_fracture[j] : m.joint_fracture[j]});
+  }
+  // A junction (three or more segment ends) follows the intersection rule unless every fracture meeting
+  // there is open: each segment end gets its own node, and the junction lists them (docs/theory.md).
+  // Paths count as open. Elsewhere a vertex has one node.
+  struct End {
+    int ends = 0;
+    bool all_open = true;
+  };
+  std::map<std::int32_t, End> at;
+  for (const Seg& g : segs)
+    for (std::int32_t v : {g.a, g.b}) {
+      End& e = at[v];
+      ++e.ends;
+      e.all_open &= g.fracture >= nfr || s.fractures[g.fracture].open_crossing;
+    }
+  auto rule_junction = [&](std::int32_t v) {
+    const End& e = at[v];
+    return e.ends > 2 && !e.all_open;
+  };
+  std::vector<std::int32_t> junction_vertex;
+  std::map<std::int32_t, std::vector<std::int32_t>> branches;  // vertex -> its branch nodes
+  auto end_node = [&](std::int32_t v) {
+    if (!rule_junction(v)) return node_of(v);
+    auto& list = branches[v];
+    if (list.empty()) junction_vertex.push_back(v);
+    const std::int32_t c = m.n_fnodes();
+    m.fnode_vertex.push_back(v);
+    list.push_back(c);
+    return c;
+  };
+  for (const Seg& g : segs) {
+    const std::int32_t j = g.j, e0 = m.joint_tri[2 * j], e1 = m.joint_tri[2 * j + 1];
+    m.fseg_node.push_back(end_node(g.a));
+    m.fseg_node.push_back(end_node(g.b));
     m.fseg_joint.push_back(j);
-    m.fseg_fracture.push_back(kind == JointKind::Path ? nfr + m.joint_fracture[j] : m.joint_fracture[j]);
+    m.fseg_fracture.push_back(g.fracture);
     for (std::int32_t e : {e0, e1})
-      for (std::int32_t v : {a, b}) m.fseg_face_pore.push_back(m.tri_pore[corner_of(e, v)]);
+      for (std::int32_t v : {g.a, g.b}) m.fseg_face_pore.push_back(m.tri_pore[corner_of(e, v)]);
+  }
+  m.fjunc_begin.assign(1, 0);
+  m.fjunc_node.clear();
+  for (std::int32_t v : junction_vertex) {
+    for (std::int32_t c : branches[v]) m.fjunc_node.push_back(c);
+    m.fjunc_begin.push_back(static_cast<std::int32_t>(m.fjunc_node.size()));
   }
   const std::int32_t nc = m.n_fnodes();
   m.fnode_seg_begin.assign(static_cast<std::size_t>(nc + 1), 0);

@@ -86,6 +86,9 @@ struct Model {
   std::vector<std::int32_t> fseg_fracture;   // fracture index
   std::vector<std::int32_t> fseg_face_pore;  // 4 per segment: face 0 (node0, node1), face 1 (node0, node1)
   std::vector<std::int32_t> fnode_seg_begin, fnode_seg;  // fracture node -> segment gather list
+  // Junctions under the intersection rule (docs/theory.md): each branch end has its own fracture node,
+  // listed here per junction (CSR); an open junction is one shared node instead and is not listed.
+  std::vector<std::int32_t> fjunc_begin{0}, fjunc_node;
   // Injections: the fracture node nearest to each [[injection]].at, and its rate [m^2/s].
   std::vector<std::int32_t> inj_node;
   std::vector<double> inj_rate;
@@ -99,8 +102,10 @@ struct Model {
   std::int32_t n_bedges() const { return static_cast<std::int32_t>(bedge_tri.size()); }
   /// Number of [[boundary]] entries with mechanical conditions (1 + largest bedge_bc).
   std::int32_t n_mech_bc() const;
-  /// Fracture nodes where three or more segments meet.
+  /// Junctions: listed ones (intersection rule) and open ones (a shared node of three or more segments).
   std::int32_t n_junctions() const;
+  /// Listed junctions (intersection rule) only.
+  std::int32_t n_rule_junctions() const { return static_cast<std::int32_t>(fjunc_begin.size()) - 1; }
   /// Extra pore nodes created by splitting across fractures.
   std::int32_t n_split() const { return n_pore() - n_vertices(); }
 };

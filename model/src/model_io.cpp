@@ -16,7 +16,7 @@ std::int32_t Model::n_junctions() const {
   std::int32_t n = 0;
   for (std::size_t c = 0; c + 1 < fnode_seg_begin.size(); ++c)
     if (fnode_seg_begin[c + 1] - fnode_seg_begin[c] >= 3) ++n;
-  return n;
+  return n + n_rule_junctions();
 }
 
 std::int32_t Model::n_mech_bc() const {
@@ -155,6 +155,8 @@ void for_each_dataset(M& m, F f) {
   f(kFracNodes, "vertex", m.fnode_vertex);
   f(kFracNodes, "segment_begin", m.fnode_seg_begin);
   f(kFracNodes, "segment", m.fnode_seg);
+  f(kFracNodes, "junction_begin", m.fjunc_begin);
+  f(kFracNodes, "junction_node", m.fjunc_node);
   f(kFracSegments, "node", m.fseg_node);
   f(kFracSegments, "joint", m.fseg_joint);
   f(kFracSegments, "fracture", m.fseg_fracture);
@@ -210,7 +212,10 @@ Model read_model(long long loc_ll, const std::string& f) {
   for_each_dataset(m, [&](const char* group, const char* name, auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
     h5::Handle g = h5::open_group(loc, group, f);
-    if (static_cast<const void*>(&v) == static_cast<const void*>(&m.bedge_ramp) && !h5::exists(g.id(), name)) return;  // models from before
+    const bool later = static_cast<const void*>(&v) == static_cast<const void*>(&m.bedge_ramp) ||
+                       static_cast<const void*>(&v) == static_cast<const void*>(&m.fjunc_begin) ||
+                       static_cast<const void*>(&v) == static_cast<const void*>(&m.fjunc_node);
+    if (later && !h5::exists(g.id(), name)) return;  // models from before
     v = h5::read<T>(g.id(), name, f + ": /" + std::string(group));
   });
   if (m.bedge_ramp.empty()) m.bedge_ramp.assign(m.bedge_tri.size(), 0.0);
@@ -335,6 +340,17 @@ void validate_model(const Model& m, const std::string& f) {
   check_range(m.fseg_joint, 0, static_cast<long long>(nj), f, "fracture_segments/joint");
   check_range(m.fseg_fracture, 0, static_cast<long long>(nfr), f, "fracture_segments/fracture");
   check_range(m.fseg_face_pore, 0, static_cast<long long>(np), f, "fracture_segments/face_pore_node");
+  if (m.fjunc_begin.empty()) throw Error(f + ": dataset fracture_nodes/junction_begin is empty");
+  check_csr(m.fjunc_begin, m.fjunc_begin.size() - 1, m.fjunc_node.size(), f, "fracture_nodes/junction_begin");
+  check_range(m.fjunc_node, 0, static_cast<long long>(nc), f, "fracture_nodes/junction_node");
+  {
+    std::vector<char> in(nc, 0);
+    for (std::int32_t c : m.fjunc_node) {
+      if (in[c]++) throw Error(f + ": fracture node " + std::to_string(c) + " is listed in two junctions");
+      if (m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c] != 1)
+        throw Error(f + ": fracture node " + std::to_string(c) + " of a junction must end exactly one segment");
+    }
+  }
   check_size(m.frac_friction, nfr, f, "fractures/friction_angle");
   const std::size_t npath = m.path_tensile.size();
   check_size(m.path_cohesion, npath, f, "fracture_paths/cohesion");

@@ -26,8 +26,18 @@ HydraulicFracture hydraulic_fracture(const Model& m, const std::vector<double>& 
   std::vector<char> seen_node(static_cast<std::size_t>(m.n_fnodes()), 0), seen_seg(static_cast<std::size_t>(m.n_fsegs()), 0);
   seen_node[inj] = 1;
   std::vector<int> queue{inj};
+  // The branch nodes of a junction (intersection rule) are one place: reaching one reaches all.
+  std::vector<int> junction(static_cast<std::size_t>(m.n_fnodes()), -1);
+  for (int jj = 0; jj < m.n_rule_junctions(); ++jj)
+    for (int i = m.fjunc_begin[jj]; i < m.fjunc_begin[jj + 1]; ++i) junction[m.fjunc_node[i]] = jj;
   for (std::size_t q = 0; q < queue.size(); ++q) {
     const int c = queue[q];
+    if (junction[c] >= 0)
+      for (int i = m.fjunc_begin[junction[c]]; i < m.fjunc_begin[junction[c] + 1]; ++i)
+        if (!seen_node[m.fjunc_node[i]]) {
+          seen_node[m.fjunc_node[i]] = 1;
+          queue.push_back(m.fjunc_node[i]);
+        }
     for (int k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) {
       const int s = m.fnode_seg[k];
       if (seen_seg[s] || !segment_open(m, damage, s)) continue;

@@ -59,11 +59,12 @@ class GridBuilder {
     if (corners_) {
       for (int s = 0; s < 3 * ne; ++s) pts_->InsertNextPoint(m_.vx[m_.tri_vertex[s]], m_.vy[m_.tri_vertex[s]], 0);
       // Corner slots at each fracture node's vertex: its displacement is their mean (mid-opening).
-      std::vector<int> fnode_of(static_cast<std::size_t>(m_.n_vertices()), -1);
-      for (int c = 0; c < nc; ++c) fnode_of[m_.fnode_vertex[c]] = c;
+      // (A junction's branch nodes share their vertex.)
+      std::vector<std::vector<int>> fnodes_at(static_cast<std::size_t>(m_.n_vertices()));
+      for (int c = 0; c < nc; ++c) fnodes_at[m_.fnode_vertex[c]].push_back(c);
       fnode_corners_.resize(nc);
       for (int s = 0; s < 3 * ne; ++s)
-        if (fnode_of[m_.tri_vertex[s]] >= 0) fnode_corners_[fnode_of[m_.tri_vertex[s]]].push_back(s);
+        for (int c : fnodes_at[m_.tri_vertex[s]]) fnode_corners_[c].push_back(s);
       frac0_ = 3 * ne;
     } else {
       for (int k = 0; k < m_.n_pore(); ++k)

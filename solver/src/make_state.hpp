@@ -1,5 +1,6 @@
 // Allocation of a run's state: only the modules the scene switches on hold arrays (state.hpp).
 #pragma once
+#include <algorithm>
 #include <vector>
 
 #include "error.hpp"
@@ -62,7 +63,15 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
 
 /// Growth starts from a notch: the fracture-path joints at each injection node are broken at t = 0.
 inline void notch_injections(const Model& m, MechanicsSetup& ms) {
-  for (idx c : m.inj_node)
+  std::vector<idx> at;  // the injection nodes, and every branch node of a junction they belong to
+  for (idx c : m.inj_node) {
+    at.push_back(c);
+    for (idx jj = 0; jj < m.n_rule_junctions(); ++jj)
+      if (std::find(m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1], c) !=
+          m.fjunc_node.begin() + m.fjunc_begin[jj + 1])
+        at.insert(at.end(), m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
+  }
+  for (idx c : at)
     for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) {
       const idx j = m.fseg_joint[m.fnode_seg[k]];
       if (m.joint_kind[j] != static_cast<std::int8_t>(JointKind::Path)) continue;

@@ -181,6 +181,17 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
   return s;
 }
 
+std::vector<real> junction_conductance(const Model& m, const FractureSetup& fs) {
+  const std::vector<idx> seg = junction_segments(m), fr = junction_fractures(m);
+  auto view = [](const auto& v) { return Span<const typename std::decay_t<decltype(v)>::value_type>{v.data(), static_cast<idx>(v.size())}; };
+  const fracture_flow::JunctionView j{m.n_rule_junctions(), view(m.fjunc_begin), view(m.fjunc_node), view(seg), view(fr)};
+  std::vector<real> g(m.fjunc_node.size(), 0.0);
+  for (idx jj = 0; jj < j.count; ++jj)
+    fracture_flow::junction_conductances(j, jj, view(fs.transmissivity), view(fs.aperture0), view(fs.conductive),
+                                         view(fs.volume), m.params.viscosity, Span<real>{g.data(), static_cast<idx>(g.size())});
+  return g;
+}
+
 void add_exchange_slots(const Model& m, PoreSetup& ps) {
   const idx np = m.n_pore(), ns = m.n_fsegs();
   ps.ex_begin.assign(np + 1, 0);

@@ -36,8 +36,22 @@ struct FractureSetup {
 };
 /// `with_pore`: exchange with the pore nodes is on (pore_flow and fracture_flow both on).
 FractureSetup make_fracture_setup(const Model& m, bool with_pore);
+/// The junctions' conductances (kernels/fracture_flow.hpp) from the set-up apertures, per branch node.
+std::vector<real> junction_conductance(const Model& m, const FractureSetup& fs);
 /// Adds the pore node -> exchange slot lists to `ps`.
 void add_exchange_slots(const Model& m, PoreSetup& ps);
+
+/// Per junction branch node (`/fracture_nodes/junction_node`): the one segment it ends, and its fracture.
+inline std::vector<idx> junction_segments(const Model& m) {
+  std::vector<idx> g(m.fjunc_node.size());
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = m.fnode_seg[m.fnode_seg_begin[m.fjunc_node[i]]];
+  return g;
+}
+inline std::vector<idx> junction_fractures(const Model& m) {
+  std::vector<idx> f = junction_segments(m);
+  for (idx& v : f) v = m.fseg_fracture[v];
+  return f;
+}
 
 template <class B>
 struct PoreFlowState {
@@ -92,6 +106,9 @@ struct FractureFlowState {
   Array<real, B> aperture0, permeability, aperture, fluid;  // fluid: volume held per node [m^2]
   Array<real, B> exchange0, ex_step;  // with pore flow: set-up exchange; the step's mean exchange fluxes
   Array<std::int8_t, B> conductive, dormant;
+  // Junctions under the intersection rule: branch nodes, their segments and fractures, and conductances.
+  Array<idx, B> j_begin, j_node, j_seg, j_fracture;
+  Array<real, B> j_conductance;
 
   coupling::FractureLink link(Span<const real> damage) const {
     return {link_corner.cspan(), aperture0.cspan(), permeability.cspan(), conductive.cspan(),
@@ -118,7 +135,25 @@ struct FractureFlowState {
         check("fracture_flow", s.initial),
         dt_node("fracture_flow", static_cast<idx>(s.initial.size())),
         fixed("fracture_flow", s.fixed),
-        bulk_modulus(m.params.fluid_bulk_modulus) {}
+        bulk_modulus(m.params.fluid_bulk_modulus),
+        aperture0("fracture_flow", s.aperture0),
+        aperture("fracture_flow", s.aperture0),
+        conductive("fracture_flow", s.conductive),
+        j_begin("fracture_flow", m.fjunc_begin),
+        j_node("fracture_flow", m.fjunc_node),
+        j_seg("fracture_flow", junction_segments(m)),
+        j_fracture("fracture_flow", junction_fractures(m)),
+        j_conductance("fracture_flow", static_cast<idx>(m.fjunc_node.size())),
+        viscosity(m.params.viscosity) {}
+
+  fracture_flow::JunctionView junctions() const {
+    return {static_cast<idx>(j_begin.size()) - 1, j_begin.cspan(), j_node.cspan(), j_seg.cspan(), j_fracture.cspan()};
+  }
+  /// The junctions' conductances from the segments' current transmissivity, aperture and the nodes' room.
+  void update_junctions(B b) {
+    fracture_flow::junction_conductance(b, junctions(), transmissivity.cspan(), aperture.cspan(), conductive.cspan(),
+                                        volume.cspan(), viscosity, j_conductance.span());
+  }
 
   fracture_flow::SegmentView segments() const {
     return {length.size(),     node.cspan(),      length.cspan(), transmissivity.cspan(),

@@ -41,10 +41,11 @@ bool warned(const Pslg& g, const std::string& what) {
     if (w.find(what) != std::string::npos) return true;
   return false;
 }
+/// Most segment ends at one vertex (a junction's branch nodes share their vertex).
 int max_degree(const Model& m) {
-  int d = 0;
-  for (int c = 0; c < m.n_fnodes(); ++c) d = std::max(d, m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c]);
-  return d;
+  std::vector<int> ends(static_cast<std::size_t>(m.n_vertices()), 0);
+  for (int c = 0; c < m.n_fnodes(); ++c) ends[m.fnode_vertex[c]] += m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c];
+  return *std::max_element(ends.begin(), ends.end());
 }
 }  // namespace
 

@@ -214,13 +214,18 @@ TEST(TopologySplit, CrossingMakesFourPoreNodesAndOneJunction) {
   const int expected = static_cast<int>(all.size()) - 4 - 1 + 3;
   EXPECT_EQ(m.n_split(), expected);
   EXPECT_EQ(m.n_junctions(), 1);
-  // The junction is the crossing and has 4 segments.
+  // The junction is the crossing: under the intersection rule (the default) each of its 4 segment ends
+  // has its own fracture node, all listed in the one junction.
   int pores_at_crossing = 0;
   for (int k = 0; k < m.n_pore(); ++k) pores_at_crossing += m.pore_vertex[k] == shared[0];
   EXPECT_EQ(pores_at_crossing, 4);
+  ASSERT_EQ(m.n_rule_junctions(), 1);
+  ASSERT_EQ(m.fjunc_begin[1], 4);
   for (int c = 0; c < m.n_fnodes(); ++c) {
     const int deg = m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c];
-    if (m.fnode_vertex[c] == shared[0]) EXPECT_EQ(deg, 4);
+    const bool listed = std::count(m.fjunc_node.begin(), m.fjunc_node.end(), c) == 1;
+    EXPECT_EQ(listed, m.fnode_vertex[c] == shared[0]);
+    if (m.fnode_vertex[c] == shared[0]) EXPECT_EQ(deg, 1);
     else EXPECT_LE(deg, 2);
   }
   EXPECT_NEAR(covered_length(m, 0), std::sqrt(2.0), 1e-9);
@@ -288,6 +293,26 @@ TEST(TopologyGeometry, FracturePathMakesPathJointsWithoutSplitting) {
   check_invariants(m, {});
 }
 
+TEST(TopologySplit, OpenCrossingSharesOneNodeUnlessAFractureMeetingThereFollowsTheRule) {
+  const Seg f0{0.5, 0.5, 1.5, 1.5}, f1{0.5, 1.5, 1.5, 0.5};
+  const std::string open = "intersection = \"open\"\n";
+  for (int n_open : {1, 2}) {
+    const Model m = build(box_scene(fracture_toml(f0) + open + fracture_toml(f1) + (n_open == 2 ? open : ""))).model;
+    int nodes_at = 0, ends = 0;
+    for (int c = 0; c < m.n_fnodes(); ++c)
+      if (is_vertex_at(m, m.fnode_vertex[c], 1.0, 1.0)) {
+        ++nodes_at;
+        ends += m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c];
+      }
+    EXPECT_EQ(ends, 4);
+    EXPECT_EQ(m.n_junctions(), 1);
+    // Both open: one shared node, no listed junction. One open: the rule applies (4 branch nodes).
+    EXPECT_EQ(nodes_at, n_open == 2 ? 1 : 4) << n_open;
+    EXPECT_EQ(m.n_rule_junctions(), n_open == 2 ? 0 : 1) << n_open;
+  }
+  EXPECT_THROW(build(box_scene(fracture_toml(f0) + "intersection = \"sealed\"\n")), Error);
+}
+
 TEST(TopologyGeometry, TinyAngleCrossingMeshes) {
   // Two 1.2 m fractures through (1, 1) at +-0.5 degrees: a 1 degree crossing.
   const double h = 0.5 * M_PI / 180, r = 0.6;
@@ -316,7 +341,11 @@ TEST(TopologyGeometry, ThreeFracturesThroughOnePoint) {
   for (int c = 0; c < m.n_fnodes(); ++c)
     if (is_vertex_at(m, m.fnode_vertex[c], 1.0, 1.0)) centre = c;
   ASSERT_GE(centre, 0);
-  EXPECT_EQ(m.fnode_seg_begin[centre + 1] - m.fnode_seg_begin[centre], 6);
+  int ends = 0;  // over the junction's branch nodes
+  for (int c = 0; c < m.n_fnodes(); ++c)
+    if (m.fnode_vertex[c] == m.fnode_vertex[centre]) ends += m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c];
+  EXPECT_EQ(ends, 6);
+  EXPECT_EQ(m.fjunc_begin.back(), 6);
   // Six wedges meet at the centre: 6 pore nodes there.
   int pores = 0;
   for (int k = 0; k < m.n_pore(); ++k) pores += m.pore_vertex[k] == m.fnode_vertex[centre];

@@ -80,6 +80,58 @@ TEST(FractureFlowUnit, CubicLawAndExchangeHandValues) {
   EXPECT_DOUBLE_EQ(fracture_flow::updated_pressure(1, 2e9, 1e-9, 1e-4, 1e-3), 1 + 2e9 * 1e-9 * 1e-3 / 1e-4);
 }
 
+TEST(FractureFlowUnit, JunctionConductanceIsTheHarmonicRuleAndRelaxingConservesFluid) {
+  // One junction of 4 branches: fracture 0 (k = 1e-8, two branches), fracture 1 (k = 1e-12, two branches).
+  const double mu = 1e-3, a = 1e-4, k0 = 1e-8, k1 = 1e-12;
+  std::vector<idx> begin{0, 4}, node{0, 1, 2, 3}, seg{0, 1, 2, 3}, frac{0, 0, 1, 1};
+  std::vector<real> T{k0 * a / mu, k0 * a / mu, k1 * a / mu, k1 * a / mu}, ap(4, a), V{1e-5, 2e-5, 3e-5, 4e-5}, G(4);
+  std::vector<std::int8_t> cond(4, 1);
+  auto sp = [](auto& v) { return Span<std::remove_reference_t<decltype(v[0])>>{v.data(), static_cast<idx>(v.size())}; };
+  const fracture_flow::JunctionView j{1, sp(begin), sp(node), sp(seg), sp(frac)};
+  fracture_flow::junction_conductance(Cpu{}, j, sp(T), sp(ap), sp(cond), sp(V), mu, sp(G));
+  const double kj = 2 / (1 / k0 + 1 / k1);
+  EXPECT_NEAR(G[0], 2 * k0 * kj / (mu * (k0 + kj)), 1e-12 * G[0]);
+  EXPECT_NEAR(G[3], 2 * k1 * kj / (mu * (k1 + kj)), 1e-12 * G[3]);
+  // A dormant branch (conductive, no room) takes no part; an impervious one closes the junction.
+  std::vector<real> V2 = V;
+  V2[3] = 0;
+  std::vector<real> T2 = T;
+  T2[3] = 0;
+  fracture_flow::junction_conductance(Cpu{}, j, sp(T2), sp(ap), sp(cond), sp(V2), mu, sp(G));
+  EXPECT_NEAR(G[0], 2 * k0 * kj / (mu * (k0 + kj)), 1e-12 * G[0]);
+  EXPECT_EQ(G[3], 0);
+  std::vector<std::int8_t> cond2 = cond;
+  cond2[2] = cond2[3] = 0;  // fracture 1 impervious
+  T2[2] = 0;
+  fracture_flow::junction_conductance(Cpu{}, j, sp(T2), sp(ap), sp(cond2), sp(V2), mu, sp(G));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(G[i], 0);
+
+  // Relaxing: fluid conserved to round-off at any step; a huge step equalises the branches.
+  fracture_flow::junction_conductance(Cpu{}, j, sp(T), sp(ap), sp(cond), sp(V), mu, sp(G));
+  const double K = 2e9;
+  for (double dt : {1e-9, 1e-3, 1e6}) {
+    std::vector<real> p{5e6, 1e6, 3e6, 0.0}, inflow(4, 0.0), fixed_value(4, 0.0), fluid(4);
+    std::vector<std::int8_t> fixed(4, 0);
+    std::vector<idx> sb{0, 1, 2, 3, 4}, sg{0, 1, 2, 3};
+    fracture_flow::NodeView n{4, sp(p), sp(V), sp(inflow), sp(fixed), sp(fixed_value), sp(sb), sp(sg)};
+    double before = 0, after = 0;
+    for (int i = 0; i < 4; ++i) before += V[i] * p[i] / K;
+    fracture_flow::junction_relax(Cpu{}, j, n, sp(G), K, dt);
+    for (int i = 0; i < 4; ++i) after += V[i] * p[i] / K;
+    EXPECT_NEAR(after, before, 1e-14 * before) << dt;
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(p[i] >= 0 && p[i] <= 5e6) << dt;  // no overshoot
+    if (dt == 1e6)
+      for (int i = 1; i < 4; ++i) EXPECT_NEAR(p[i], p[0], 1e-6 * p[0]);
+    // The coupled form (fluid held per node) conserves the fluid too.
+    std::vector<real> q{5e6, 1e6, 3e6, 0.0};
+    for (int i = 0; i < 4; ++i) fluid[i] = V[i] * (1 + q[i] / K);
+    fracture_flow::NodeView nq{4, sp(q), sp(V), sp(inflow), sp(fixed), sp(fixed_value), sp(sb), sp(sg)};
+    const double f0 = fluid[0] + fluid[1] + fluid[2] + fluid[3];
+    fracture_flow::junction_relax(Cpu{}, j, nq, sp(G), K, dt, {}, sp(fluid));
+    EXPECT_NEAR(fluid[0] + fluid[1] + fluid[2] + fluid[3], f0, 1e-15 * f0) << dt;
+  }
+}
+
 TEST(FractureFlow, SingleFractureInImpermeableMatrixIsTheCubicLaw) {
   const double a = 1e-4, mu = 1e-3, T = a * a * a / (12 * mu);
   for (const char* route : {"direct", "explicit"}) {
@@ -106,10 +158,11 @@ TEST(FractureFlow, FluxIsConservedAtAJunctionOfFourBranches) {
       0.0, false,
       "[[boundary]]\nside = \"left\"\npore_pressure = 1000.0\n[[boundary]]\nside = \"right\"\npore_pressure = 0.0\n"
       "[[boundary]]\nside = \"top\"\npore_pressure = 300.0\n[[boundary]]\nside = \"bottom\"\nnormal_inflow = 1e-6\n"
-      "[[fracture]]\nfrom = [0.0, 0.8]\nto = [2.0, 0.8]\naperture = 2e-4\n"
-      "[[fracture]]\nfrom = [1.3, 0.0]\nto = [1.3, 2.0]\naperture = 2e-4\n"
+      "[[fracture]]\nfrom = [0.0, 0.8]\nto = [2.0, 0.8]\naperture = 2e-4\nintersection = \"open\"\n"
+      "[[fracture]]\nfrom = [1.3, 0.0]\nto = [1.3, 2.0]\naperture = 2e-4\nintersection = \"open\"\n"
       "[time]\nend = 1e3\nsteady = true\n"));
   ASSERT_EQ(m.n_junctions(), 1);
+  ASSERT_EQ(m.n_rule_junctions(), 0);  // open: one shared node of 4 branches
   for (const char* route : {"direct", "explicit"}) {
     Model mm = m;
     mm.params.steady_tolerance = 1e-10;
@@ -129,6 +182,70 @@ TEST(FractureFlow, FluxIsConservedAtAJunctionOfFourBranches) {
       EXPECT_LT(std::fabs(net), (std::string(route) == "direct" ? 1e-10 : 1e-5) * mag) << route;
     }
   }
+}
+
+namespace {
+/// Pore node at vertex v whose corners' triangles lie, on average, towards (dx, dy) from it.
+idx pore_node_towards(const Model& m, idx v, double dx, double dy) {
+  idx best = -1;
+  double best_dot = -1e300;
+  for (idx k = 0; k < m.n_pore(); ++k) {
+    if (m.pore_vertex[k] != v) continue;
+    double cx = 0, cy = 0;
+    for (idx i = m.pore_corner_begin[k]; i < m.pore_corner_begin[k + 1]; ++i) {
+      const idx e = m.pore_corner[i] / 3;
+      for (int c = 0; c < 3; ++c) {
+        cx += m.vx[m.tri_vertex[3 * e + c]] - m.vx[v];
+        cy += m.vy[m.tri_vertex[3 * e + c]] - m.vy[v];
+      }
+    }
+    const double n = std::hypot(cx, cy), dot = (cx * dx + cy * dy) / (n > 0 ? n : 1);
+    if (dot > best_dot) {
+      best_dot = dot;
+      best = k;
+    }
+  }
+  return best;
+}
+idx vertex_at(const Model& m, double x, double y) {
+  idx best = 0;
+  for (idx v = 1; v < m.n_vertices(); ++v)
+    if (std::hypot(m.vx[v] - x, m.vy[v] - y) < std::hypot(m.vx[best] - x, m.vy[best] - y)) best = v;
+  return best;
+}
+}  // namespace
+
+TEST(FractureFlow, BlockingFractureCutsAConductiveOneAtTheirCrossing) {
+  // A conductive fracture along y = 1 (T = 50x the matrix's) crosses a blocking one along x = 1 (its
+  // faces' resistance 100x the matrix's), both boundary to boundary; pressure 1000 left, 0 right. Under
+  // the intersection rule (harmonic mean, the default) the crossing keeps the barrier: the pore pressure
+  // jumps across x = 1 at the crossing as it does far from it. An open crossing lets the conductive
+  // fracture carry the flow across: the jump closes there.
+  auto crossing = [](const char* rule) {
+    const std::string r = std::string("intersection = \"") + rule + "\"\n";
+    return test::model_from_scene(scene(
+        1e-12, true,
+        std::string(kLeftRight) + "[[fracture]]\nfrom = [0.0, 1.0]\nto = [2.0, 1.0]\naperture = 1e-4\npermeability = 1e-6\n" + r +
+            "[[fracture]]\nfrom = [1.0, 0.0]\nto = [1.0, 2.0]\naperture = 1e-4\npermeability = 1e-18\n"
+            "normal_permeability = 1e-18\n" + r + "[time]\nend = 1e6\nsteady = true\nsteady_tolerance = 1e-9\n"));
+  };
+  double jump_open = 0;
+  for (const char* rule : {"harmonic", "open"}) {
+    const Model m = crossing(rule);
+    ASSERT_EQ(m.n_rule_junctions(), std::string(rule) == "open" ? 0 : 1);
+    const idx vj = vertex_at(m, 1.0, 1.0), vf = vertex_at(m, 1.0, 1.75);
+    for (const char* route : {"direct", "explicit"}) {
+      if (std::string(rule) == "open" && std::string(route) == "explicit") continue;
+      const FlowRun r = solve(m, route);
+      ASSERT_TRUE(r.rep.converged) << rule << " " << route;
+      const double at = r.pore[pore_node_towards(m, vj, -1, 1)] - r.pore[pore_node_towards(m, vj, 1, 1)];
+      const double far = r.pore[pore_node_towards(m, vf, -1, 0)] - r.pore[pore_node_towards(m, vf, 1, 0)];
+      ASSERT_GT(far, 100.0) << rule;  // the barrier holds away from the crossing
+      if (std::string(rule) == "harmonic") EXPECT_GT(at, 0.9 * far) << route << ": at " << at << ", far " << far;
+      else jump_open = at / far;
+    }
+  }
+  EXPECT_LT(jump_open, 0.1);
 }
 
 TEST(FractureFlow, CuttingFractureCarriesItsTransmissivityShare) {

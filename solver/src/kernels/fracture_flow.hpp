@@ -33,6 +33,61 @@ struct NodeView {
   Span<const idx> seg_begin, seg;
 };
 
+/// Junctions under the intersection rule (docs/theory.md): per junction, its branch nodes (one segment
+/// end each), CSR; per branch, its segment and fracture.
+struct JunctionView {
+  idx count = 0;
+  Span<const idx> begin, node, seg, fracture;
+};
+
+/// Permeability of a segment as a porous strip of width a: T mu / a (k_f, or a^2/12 under the cubic law).
+HFDEM_HD inline real strip_permeability(real transmissivity, real aperture, real viscosity) {
+  return transmissivity > 0 && aperture > 0 ? transmissivity * viscosity / aperture : 0.0;
+}
+
+/// Conductance from each branch node of junction `jj` to the junction's centre [m^2/(Pa s)]. The centre
+/// is a cell of the intersection rule's permeability k_J, the harmonic mean over the meeting fractures
+/// of their branches' mean k_b; branch to centre is half a branch cell in series with half the centre's,
+/// each a wide and a/2 long: G = 2 k_b k_J / (mu (k_b + k_J)). A conductive branch holding no room (a
+/// dormant path) takes no part; an impervious one takes part with k_b = 0 and so closes the junction.
+HFDEM_HD inline void junction_conductances(const JunctionView& j, idx jj, Span<const real> T, Span<const real> aperture,
+                                           Span<const std::int8_t> conductive, Span<const real> volume,
+                                           real viscosity, Span<real> G) {
+  const idx i0 = j.begin[jj], i1 = j.begin[jj + 1];
+  auto takes_part = [&](idx i) { return !conductive[j.seg[i]] || volume[j.node[i]] > 0; };
+  auto k_of = [&](idx i) { return strip_permeability(T[j.seg[i]], aperture[j.seg[i]], viscosity); };
+  real inv = 0;
+  int fractures = 0;
+  bool closed = false;
+  for (idx i = i0; i < i1; ++i) {
+    if (!takes_part(i)) continue;
+    bool seen = false;
+    for (idx k = i0; k < i && !seen; ++k) seen = takes_part(k) && j.fracture[k] == j.fracture[i];
+    if (seen) continue;
+    real sum = 0;
+    int n = 0;
+    for (idx k = i; k < i1; ++k)
+      if (takes_part(k) && j.fracture[k] == j.fracture[i]) {
+        sum += k_of(k);
+        ++n;
+      }
+    ++fractures;
+    if (sum > 0) inv += n / sum;
+    else closed = true;
+  }
+  const real kj = closed || fractures == 0 ? 0.0 : fractures / inv;
+  for (idx i = i0; i < i1; ++i) {
+    const real kb = takes_part(i) ? k_of(i) : 0.0;
+    G[i] = kb > 0 && kj > 0 ? 2 * kb * kj / (viscosity * (kb + kj)) : 0.0;
+  }
+}
+
+template <class B>
+void junction_conductance(B b, JunctionView j, Span<const real> T, Span<const real> aperture,
+                          Span<const std::int8_t> conductive, Span<const real> volume, real viscosity, Span<real> G) {
+  forall(b, j.count, HFDEM_LAMBDA(idx jj) { junction_conductances(j, jj, T, aperture, conductive, volume, viscosity, G); });
+}
+
 /// Flux from end 0 to end 1 [m^2/s]: cubic law with gravity (eq 1-2).
 HFDEM_HD inline real segment_flux(real transmissivity, real p0, real p1, real head_drop, real length) {
   return transmissivity * (p0 - p1 + head_drop) / length;  // eq 1-2
@@ -123,6 +178,46 @@ void update_fluid(B b, NodeView n, SegmentView s, Span<const real> q, Span<const
     if (!(n.volume[c] > 0)) return;
     fluid[c] += net_inflow(n, s, q, ex, c) * dt;
     n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
+  });
+}
+
+/// The junctions' fluxes over dt, after the nodes' update (split step): backward Euler through each
+/// junction's centre, which holds no fluid. With s_b = V_b / (K dt_b) (infinite for a fixed node or a dry
+/// one), u_b = G_b s_b / (s_b + G_b), the centre is at p_J = sum u p / sum u and branch b takes
+/// u_b (p_J - p_b): exact conservation at every junction, and no limit on the step. `fluid` given: the
+/// coupled form (fluid held per node). `dt_node` given: local pseudo-time steps dt * dt_node[c].
+template <class B>
+void junction_relax(B b, JunctionView j, NodeView n, Span<const real> G, real bulk_modulus, real dt,
+                    Span<const real> dt_node = {}, Span<real> fluid = {}) {
+  const bool local = dt_node.size > 0, held = fluid.size > 0;
+  forall(b, j.count, HFDEM_LAMBDA(idx jj) {
+    auto rate = [&](idx i) {  // u_b
+      const idx c = j.node[i];
+      const bool stiff = n.fixed[c] || (held && !(n.pressure[c] > 0));
+      if (stiff) return G[i];
+      const real s = n.volume[c] / (bulk_modulus * dt * (local ? dt_node[c] : 1.0));
+      return G[i] * s / (s + G[i]);
+    };
+    real su = 0, sp = 0;
+    for (idx i = j.begin[jj]; i < j.begin[jj + 1]; ++i) {
+      if (!(G[i] > 0)) continue;
+      const real u = rate(i);
+      su += u;
+      sp += u * n.pressure[j.node[i]];
+    }
+    if (!(su > 0)) return;
+    const real pj = sp / su;
+    for (idx i = j.begin[jj]; i < j.begin[jj + 1]; ++i) {
+      const idx c = j.node[i];
+      if (!(G[i] > 0) || n.fixed[c]) continue;
+      const real q = rate(i) * (pj - n.pressure[c]);
+      if (held) {
+        fluid[c] += q * dt;
+        n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
+      } else {
+        n.pressure[c] += bulk_modulus * q * dt * (local ? dt_node[c] : 1.0) / n.volume[c];
+      }
+    }
   });
 }
 

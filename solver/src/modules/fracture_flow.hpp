@@ -25,7 +25,7 @@ class FractureFlowModule : public Module<B> {
   FractureFlowModule(B b, const Model& m, const Setups& su, FractureFlowState<B>& fr, Span<const real> pore_pressure,
                      bool coupled, bool local)
       : b_(b), m_(m), su_(su.fracture), fr_(fr), p_(m.params), pore_(pore_pressure), coupled_(coupled),
-        local_(local) {}
+        local_(local), junctions_(m.n_rule_junctions() > 0) {}
   const char* name() const override { return "fracture_flow"; }
 
   /// The exchange fluxes into the pore nodes of the step: this step's, or their mean over the substeps.
@@ -54,6 +54,12 @@ class FractureFlowModule : public Module<B> {
       fracture_flow::segment_fluxes(b_, fr_.segments(), fr_.pressure.cspan(), pore_, fr_.q.span(), fr_.ex.span());
       fracture_flow::update_pressure(b_, fr_.nodes(), fr_.segments(), fr_.q.cspan(), fr_.ex.cspan(), fr_.bulk_modulus,
                                      s.factor, dt_node);
+      if (junctions_) {
+        if (!junctions_ready_) fr_.update_junctions(b_);  // fixed apertures: once
+        junctions_ready_ = true;
+        fracture_flow::junction_relax(b_, fr_.junctions(), fr_.nodes(), fr_.j_conductance.cspan(), fr_.bulk_modulus,
+                                      s.factor, dt_node);
+      }
       return;
     }
     // Subcycles at the fracture's own stable step for the new apertures (cubic law: V / T ~ 1/a^2).
@@ -71,11 +77,15 @@ class FractureFlowModule : public Module<B> {
     }
     const long long n_sub = std::max(1LL, static_cast<long long>(subs));
     const real h_sub = s.h / n_sub;
+    if (junctions_) fr_.update_junctions(b_);  // from this step's apertures
     for (long long k = 0; k < n_sub; ++k) {
       fracture_flow::segment_fluxes(b_, fr_.segments(), fr_.pressure.cspan(), pore_, fr_.q.span(), fr_.ex.span(), true);
       if (pore_.size > 0) fracture_flow::add_exchange(b_, fr_.ex.cspan(), 1.0 / n_sub, k == 0, fr_.ex_step.span());
       fracture_flow::update_fluid(b_, fr_.nodes(), fr_.segments(), fr_.q.cspan(), fr_.ex.cspan(), fr_.bulk_modulus,
                                   h_sub, fr_.fluid.span());
+      if (junctions_)
+        fracture_flow::junction_relax(b_, fr_.junctions(), fr_.nodes(), fr_.j_conductance.cspan(), fr_.bulk_modulus,
+                                      h_sub, {}, fr_.fluid.span());
     }
     steps_ += n_sub;
   }
@@ -125,6 +135,7 @@ class FractureFlowModule : public Module<B> {
   const Params& p_;
   Span<const real> pore_;
   bool coupled_, local_;
+  bool junctions_, junctions_ready_ = false;
   real critical_ = NAN;
   long long steps_ = 0;
 };

@@ -14,6 +14,8 @@ namespace hfdem {
 ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus)
     : node_(m.fseg_node.begin(), m.fseg_node.end()),
       face_pore_(m.fseg_face_pore.begin(), m.fseg_face_pore.end()),
+      j_begin_(m.fjunc_begin.begin(), m.fjunc_begin.end()),
+      j_node_(m.fjunc_node.begin(), m.fjunc_node.end()),
       length_(fs.length),
       head_drop_(fs.head_drop),
       inflow_(fs.inflow),
@@ -24,8 +26,20 @@ ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& 
 
 int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::vector<real>& V,
                                std::vector<real>& fluid, std::vector<real>& p, const std::vector<real>& X,
-                               const std::vector<real>& pp, std::vector<real>* ex) {
+                               const std::vector<real>& pp, std::vector<real>* ex, const std::vector<real>& G) {
   const bool with_ex = !X.empty();
+  // Junctions: branch i to branch k through the centre (no storage), G_i G_k / sum G (junction_relax).
+  auto for_junction_pairs = [&](auto f) {
+    if (G.empty()) return;
+    for (std::size_t jj = 0; jj + 1 < j_begin_.size(); ++jj) {
+      real sum = 0;
+      for (idx i = j_begin_[jj]; i < j_begin_[jj + 1]; ++i) sum += G[i];
+      if (!(sum > 0)) continue;
+      for (idx i = j_begin_[jj]; i < j_begin_[jj + 1]; ++i)
+        for (idx k = j_begin_[jj]; k < j_begin_[jj + 1]; ++k)
+          if (k != i && G[i] > 0 && G[k] > 0) f(j_node_[i], j_node_[k], G[i] * G[k] / sum);
+    }
+  };
   // Cavitated (known, p = 0) nodes do not lose fluid to pore suction (fracture_flow::exchange_partner).
   auto partner = [&](idx c, idx slot) {
     return fracture_flow::exchange_partner(p[c], pp[face_pore_[slot]], cavitated_[c] != 0);
@@ -84,6 +98,13 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
         else rhs[ub] += cg * p[a];
       }
     }
+    for_junction_pairs([&](idx a, idx b, real c) {  // inflow into a: c (p_b - p_a)
+      const int ua = uid[a], ub = uid[b];
+      if (ua < 0) return;
+      tr.emplace_back(ua, ua, h * c);
+      if (ub >= 0) tr.emplace_back(ua, ub, -h * c);
+      else rhs[ua] += h * c * p[b];
+    });
     if (n > 0) {
       Eigen::SparseMatrix<double> A(n, n);
       A.setFromTriplets(tr.begin(), tr.end());
@@ -110,6 +131,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
           if (!(X[g] > 0) || !(V[c] > 0)) continue;
           for (int f = 0; f < 2; ++f) fluid_new[c] -= h * X[g] * (p[c] - partner(c, 4 * g + 2 * f + end));
         }
+    for_junction_pairs([&](idx a, idx b, real c) { fluid_new[a] += h * c * (p[b] - p[a]); });
     bool changed = false;
     for (idx c = 0; c < nc; ++c) {
       if (fixed_[c] || !(V[c] > 0)) continue;

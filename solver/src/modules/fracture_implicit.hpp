@@ -21,13 +21,16 @@ class ImplicitFractureFlow {
   /// by repeated solves). Updates `fluid` and `pressure` in place; returns the number of solves.
   /// With pore flow: the segments' exchange h L / 2 per face end and the pore pressures (held over the
   /// step); `ex` gets the exchange fluxes into the pore nodes, 4 per segment as fracture_flow::segment_fluxes.
+  /// `junction`: the junctions' conductances per branch node (FractureFlowState::update_junctions), or empty.
   int step(real h, const std::vector<real>& transmissivity, const std::vector<real>& volume,
            std::vector<real>& fluid, std::vector<real>& pressure, const std::vector<real>& exchange = {},
-           const std::vector<real>& pore_pressure = {}, std::vector<real>* ex = nullptr);
+           const std::vector<real>& pore_pressure = {}, std::vector<real>* ex = nullptr,
+           const std::vector<real>& junction = {});
   long long solves() const { return solves_; }
 
  private:
   std::vector<idx> node_, face_pore_;  // 2 and 4 per segment
+  std::vector<idx> j_begin_, j_node_;  // junctions under the intersection rule
   std::vector<real> length_, head_drop_, inflow_, fixed_value_;
   std::vector<std::int8_t> fixed_;
   std::vector<std::int8_t> cavitated_;
@@ -47,13 +50,17 @@ class FractureImplicitModule final : public FractureFlowModule<B> {
   void advance(const StepInfo& s) override {
     auto& fr = this->fr_;
     // transfer: the fracture network's state, once per step (small next to the solid)
-    std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download(), ex;
+    std::vector<real> fluid = fr.fluid.download(), pf = fr.pressure.download(), ex, jg;
+    if (this->junctions_) {
+      fr.update_junctions(this->b_);
+      jg = fr.j_conductance.download();
+    }
     if (pore_state_) {
       solver_.step(s.h, fr.transmissivity.download(), fr.volume.download(), fluid, pf, fr.exchange.download(),
-                   pore_state_->pressure.download(), &ex);
+                   pore_state_->pressure.download(), &ex, jg);
       fr.ex_step.upload(ex);
     } else {
-      solver_.step(s.h, fr.transmissivity.download(), fr.volume.download(), fluid, pf);
+      solver_.step(s.h, fr.transmissivity.download(), fr.volume.download(), fluid, pf, {}, {}, nullptr, jg);
     }
     fr.fluid.upload(fluid);
     fr.pressure.upload(pf);
