@@ -3,7 +3,9 @@
 Every function takes a profile (s, x, y, v as lists) and returns (passed, message) pairs; the case's
 reference.py decides what to assert and with which tolerance.
 """
+import csv
 import math
+import os
 
 
 def nearest(s, x, y, px, py):
@@ -106,3 +108,44 @@ def conductive_network_profile(lines, sizes, smoke, line, y, kinks_at, drop, lab
     if not smoke:
         yield agree(lines[line][sizes[-2]], fine, drop, 0.01, [],
                     (f"line {line}: " if label_line else "") + f"h = {sizes[-2]:g} and {sizes[-1]:g}")
+
+
+REFERENCE_DIR = os.path.join(os.path.dirname(__file__), "reference")
+
+
+def published(name):
+    """A published reference curve of cases/reference/: lists s, x, y, value (its last column)."""
+    with open(os.path.join(REFERENCE_DIR, name)) as f:
+        rows = list(csv.DictReader(f))
+    last = list(rows[0].keys())[-1]
+    return ([float(r["s"]) for r in rows], [float(r["x"]) for r in rows], [float(r["y"]) for r in rows],
+            [float(r[last]) for r in rows])
+
+
+def at_points(prof, ref):
+    """The profile linearly interpolated in s at the reference's points (same line, same start)."""
+    s, _, _, v = prof
+    out = []
+    for sr in ref[0]:
+        i = min(max(next((k for k in range(len(s)) if s[k] >= sr - 1e-12), len(s) - 1), 1), len(s) - 1)
+        t = (sr - s[i - 1]) / (s[i] - s[i - 1]) if s[i] != s[i - 1] else 0.0
+        out.append(v[i - 1] + t * (v[i] - v[i - 1]))
+    return out
+
+
+def reference_error(prof, ref, keep=None, transform=None):
+    """Max |ours - reference| over the reference's points (those `keep(x, y)` accepts), and the count."""
+    ours = at_points(prof, ref)
+    errs = []
+    for i, (x, y, r) in enumerate(zip(ref[1], ref[2], ref[3])):
+        if keep is not None and not keep(x, y):
+            continue
+        o = transform(ours[i], x, y) if transform else ours[i]
+        errs.append(abs(o - r))
+    return max(errs), len(errs)
+
+
+def peer_rows(name, case):
+    """Rows of a peer's measured accuracy and cost (cases/reference/porepy-*.csv) for one case."""
+    with open(os.path.join(REFERENCE_DIR, name)) as f:
+        return [r for r in csv.DictReader(f) if r["case"] == case]

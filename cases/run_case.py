@@ -147,12 +147,20 @@ def main():
         diffs = [abs(v[i] - fv[i]) / drop for i in keep]
         r["error_max"] = max(diffs)
         r["error_rms"] = math.sqrt(sum(d * d for d in diffs) / len(diffs))
+    published = hasattr(ref, "published_error")
+    for r in table:  # against the published reference, where the case has one
+        if published:
+            h = r["mesh_size"]
+            src = r["prof"] if "prof" in r else {ln: lines[ln][h] for ln in lines}
+            r["published_error"] = ref.published_error({ln: {h: src[ln]} for ln in src}, h)[0]
     conv = os.path.join(out, "convergence.csv")
-    keys = ["mesh_size", "triangles", "pore_nodes", "route", "steps", "status", "error_max", "error_rms", "mesh_s",
-            "solve_s", "post_s"]
+    keys = ["mesh_size", "triangles", "pore_nodes", "route", "steps", "status", "error_max", "error_rms"] + \
+        (["published_error"] if published else []) + ["mesh_s", "solve_s", "post_s"]
     with open(conv + ".tmp", "w", newline="") as f:
         f.write(f"# error: max and rms of |p_h - p_finest| / {drop:g} Pa along line {primary}, "
-                f"against the finest direct solve (h = {sizes[-1]:g})\n")
+                f"against the finest direct solve (h = {sizes[-1]:g})"
+                + ("; published_error: max |p_h - p_ref| at the published reference points" if published else "")
+                + "\n")
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in table:
@@ -180,7 +188,38 @@ def main():
 
     if a.figures:
         figures(case, name, out, sizes, lines, ref, field)
+        if published and hasattr(ref, "PEER"):
+            cost_figure(name, out, rows, ref)
     sys.exit(0 if ok else 1)
+
+
+def cost_figure(name, out, rows, ref):
+    """Error at the published points against wall time (mesh + solve + post), beside a peer's measured rows."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import checks
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    t = [r["mesh_s"] + r["solve_s"] + r["post_s"] for r in rows]
+    e = [r["published_error"] for r in rows]
+    ax.loglog(t, e, "o-", label="hfdem (mesh + solve + post, 2 cores)")
+    for r, ti, ei in zip(rows, t, e):
+        ax.annotate(f"h={r['mesh_size']:g}", (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    csv_name, case = ref.PEER
+    peer = checks.peer_rows(csv_name, case)
+    for kind, style in (("simplex", "s--"), ("Cartesian", "^:")):
+        pr = [r for r in peer if r["grid"].startswith(kind)]
+        if pr:
+            ax.loglog([float(r["wall_s"]) for r in pr], [float(r["max_err"]) for r in pr], style,
+                      label=f"PorePy 1.9 MPFA, {kind} (set-up + solve)")
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel("max error at the published points")
+    ax.set_title(f"{name}: error against wall time")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "cost.png"), dpi=120)
+    print(f"  {name}: wrote out/cost.png")
 
 
 def figures(case, name, out, sizes, lines, ref, field):
