@@ -229,15 +229,16 @@ def figures(case, name, out, sizes, lines, ref, field):
     defs = ref.LINES
     fig, axes = plt.subplots(1, len(defs), figsize=(6.4 * len(defs), 4.0), squeeze=False)
     for ax, (ln, (x0, y0), (x1, y1)) in zip(axes[0], defs):
+        shown, unit = getattr(ref, "PLOT", (None, f"{field} [Pa]"))  # PLOT: (f(value, x, y), axis label)
         for h in sizes:
-            s, _, _, v = lines[ln][h]
-            ax.plot(s, v, label=f"h = {h:g} m")
+            s, xs, ys, v = lines[ln][h]
+            ax.plot(s, [shown(q, px, py) for q, px, py in zip(v, xs, ys)] if shown else v, label=f"h = {h:g} m")
         if hasattr(ref, "reference_curve"):
             rc = ref.reference_curve(ln)
             if rc:
                 ax.plot(rc[0], rc[1], "k--", label=rc[2])
         ax.set_xlabel(f"distance along ({x0:g}, {y0:g}) -> ({x1:g}, {y1:g}) [m]")
-        ax.set_ylabel(f"{field} [Pa]")
+        ax.set_ylabel(unit)
         ax.set_title(f"{name}: line {ln}")
         ax.grid(alpha=0.3)
         ax.legend()

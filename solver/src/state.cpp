@@ -97,6 +97,27 @@ std::array<std::vector<char>, kSides> side_vertices(const Model& m) {
   }
   return on;
 }
+/// Mean elevation above its vertex of the mouth of fracture node c where it meets the boundary: the
+/// boundary between the two lines a/2 either side of the fracture (a lower-dimensional fracture meets
+/// the boundary at a point, a fracture of width a over its mouth, where a boundary potential rho g y
+/// differs from the vertex's at a kink of the boundary). 0 on a straight boundary.
+real mouth_elevation(const Model& m, idx c, real a, const std::vector<std::vector<idx>>& bnbr) {
+  const idx v = m.fnode_vertex[c];
+  if (bnbr[v].size() != 2 || m.fnode_seg_begin[c + 1] == m.fnode_seg_begin[c]) return 0;
+  const idx g = m.fnode_seg[m.fnode_seg_begin[c]];
+  const idx o = m.fnode_vertex[m.fseg_node[2 * g] == c ? m.fseg_node[2 * g + 1] : m.fseg_node[2 * g]];
+  const real dx = m.vx[o] - m.vx[v], dy = m.vy[o] - m.vy[v], dl = std::hypot(dx, dy);
+  const real nx = -dy / dl, ny = dx / dl;  // normal of the fracture
+  real len = 0, moment = 0;
+  for (idx w : bnbr[v]) {
+    const real ex = m.vx[w] - m.vx[v], ey = m.vy[w] - m.vy[v], el = std::hypot(ex, ey);
+    const real tn = std::fabs((ex * nx + ey * ny) / el);
+    const real sl = tn > 1e-3 ? 0.5 * a / tn : 0.0;  // where the strip's edge crosses the boundary (straight that far)
+    len += sl;
+    moment += sl * 0.5 * sl * ey / el;
+  }
+  return len > 0 ? moment / len : 0;
+}
 }  // namespace
 
 FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
@@ -149,6 +170,16 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
   s.fixed_value.assign(nc, 0.0);
   s.initial.assign(nc, p.initial_pore_pressure);
   const auto on = side_vertices(m);
+  std::vector<std::vector<idx>> bnbr;  // with gravity: each boundary vertex's neighbours along the boundary
+  if (rho_g > 0) {
+    bnbr.resize(m.vx.size());
+    for (std::size_t b = 0; b < m.bedge_tri.size(); ++b) {
+      const idx e = m.bedge_tri[b], k = m.bedge_edge[b];
+      const idx v0 = m.tri_vertex[3 * e + k], v1 = m.tri_vertex[3 * e + (k + 1) % 3];
+      bnbr[v0].push_back(v1);
+      bnbr[v1].push_back(v0);
+    }
+  }
   real scale = std::fabs(p.initial_pore_pressure);
   const real extent = domain_extent(m);
   for (int side = 0; side < kSides; ++side) {
@@ -156,8 +187,9 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
     for (idx c = 0; c < nc; ++c) {
       if (!on[side][m.fnode_vertex[c]] || !(s.volume[c] > 0)) continue;
       if (p.pore_bc[side] == PoreBc::Pressure) {
+        // With gravity the side's potential p_b + rho g y, averaged over the fracture's mouth.
         s.fixed[c] = 1;
-        s.fixed_value[c] = s.initial[c] = v;
+        s.fixed_value[c] = s.initial[c] = v + (rho_g > 0 ? rho_g * mouth_elevation(m, c, node_aperture[c], bnbr) : 0.0);
         scale = std::fmax(scale, std::fabs(v));
       } else if (p.pore_bc[side] == PoreBc::Inflow) {
         s.inflow[c] += v * node_aperture[c];  // Darcy flux through the fracture's cross-section

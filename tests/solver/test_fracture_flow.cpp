@@ -248,6 +248,26 @@ TEST(FractureFlow, BlockingFractureCutsAConductiveOneAtTheirCrossing) {
   EXPECT_LT(jump_open, 0.1);
 }
 
+TEST(FractureFlow, WideFractureMouthTakesTheBoundaryPotentialAveragedOverItsWidth) {
+  // A 0.2 m wide vertical fracture ends in the kink of a V-shaped top (slopes 0.1) held at p = 0 with
+  // gravity: its mouth spans 0.1 * sqrt(1.01) of each slope, mean elevation 0.005 m above the kink, so the
+  // fracture node is fixed at rho g 0.005 (head = the mouth's mean elevation). On a straight top: 0.
+  auto fixed_at_top = [](const std::string& domain, double y_top) {
+    const Model m = test::model_from_scene(
+        domain + "[mesh]\nsize = 0.1\n[physics]\npore_flow = true\nfracture_flow = true\ngravity = true\n"
+                 "[rock]\npermeability = 1e-12\n[[fracture]]\nfrom = [1.0, " + num(y_top) + "]\nto = [1.0, 0.2]\n"
+                 "aperture = 0.2\n[[boundary]]\nside = \"top\"\npore_pressure = 0.0\n[time]\nsteady = true\n");
+    const FractureSetup fs = make_fracture_setup(m, true);
+    double value = NAN;
+    for (idx c = 0; c < m.n_fnodes(); ++c)
+      if (fs.fixed[c]) value = fs.fixed_value[c];
+    return value;
+  };
+  EXPECT_NEAR(fixed_at_top("[domain]\npolygon = [[0.0, 1.1], [1.0, 1.0], [2.0, 1.1], [2.0, 0.0], [0.0, 0.0]]\n", 1.0),
+              1000 * 9.81 * 0.005, 1e-9);
+  EXPECT_NEAR(fixed_at_top("[domain]\nrectangle = [0.0, 0.0, 2.0, 1.0]\n", 1.0), 0.0, 1e-9);
+}
+
 TEST(FractureFlow, CuttingFractureCarriesItsTransmissivityShare) {
   // Full contact, left-right pressure: the exact solution is linear everywhere, so the fracture carries
   // T dp / L and the matrix (k / mu) H dp / L.
