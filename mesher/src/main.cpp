@@ -15,10 +15,12 @@ using namespace hfdem;
 
 namespace {
 const char* kUsage =
-    "usage: hfdem-mesh SCENE.toml -o MODEL.h5 [--mesh-size H] [--fracture-size H] [--quiet]\n"
+    "usage: hfdem-mesh SCENE.toml -o MODEL.h5 [--mesh-size H] [--fracture-size H] [--set KEY=VALUE]... [--quiet]\n"
     "  Inserts the scene's fracture network into its domain, meshes it and writes the FDEM model.\n"
     "  --mesh-size H      override mesh.size (and fracture_size when the scene leaves it unset)\n"
-    "  --fracture-size H  override mesh.fracture_size\n";
+    "  --fracture-size H  override mesh.fracture_size\n"
+    "  --set KEY=VALUE    set any scene key (rock.permeability=1e-12, fracture[0].aperture=2e-4,\n"
+    "                     time.fracture_flow=implicit), validated as in the file; repeatable\n";
 
 double parse_size(const char* flag, const char* v) {
   char* end = nullptr;
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
   std::string scene_path, out;
   double size = 0, fsize = 0;
   bool quiet = false;
+  mesher::Overrides set;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -46,6 +49,12 @@ int main(int argc, char** argv) {
       else if (a == "--mesh-size") size = parse_size("--mesh-size", next());
       else if (a == "--fracture-size") fsize = parse_size("--fracture-size", next());
       else if (a == "--quiet") quiet = true;
+      else if (a == "--set") {
+        const std::string kv = next();
+        const std::size_t eq = kv.find('=');
+        if (eq == std::string::npos || eq == 0) throw Error("--set: expected KEY=VALUE (got \"" + kv + "\")");
+        set.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      }
       else if (!a.empty() && a[0] == '-') throw Error(a + ": unknown option (see --help)");
       else if (scene_path.empty()) scene_path = a;
       else throw Error(a + ": unexpected argument (one scene file only)");
@@ -54,7 +63,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stderr);
       return 2;
     }
-    mesher::Scene s = mesher::read_scene(scene_path);
+    mesher::Scene s = mesher::read_scene(scene_path, set);
     if (size > 0) {
       if (s.fracture_size == s.mesh_size) s.fracture_size = size;
       s.mesh_size = size;

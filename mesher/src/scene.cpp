@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -231,7 +232,52 @@ void read_domain(Table& root, Scene& s) {
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& file) {
+namespace {
+/// Sets KEY (dotted; `name[i]` picks entry i of an array of tables) to VALUE, a TOML value or else a bare
+/// string, creating tables on the way.
+void apply_override(toml::table& root, const std::string& key, const std::string& value, const std::string& file) {
+  const std::string where = file + ": --set " + key;
+  toml::table* t = &root;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', start);
+    std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    long index = -1;
+    const std::size_t br = part.find('[');
+    if (br != std::string::npos) {
+      char* end = nullptr;
+      index = std::strtol(part.c_str() + br + 1, &end, 10);
+      if (part.back() != ']' || !end || *end != ']' || index < 0) throw Error(where + ": expected NAME[INDEX] in \"" + part + "\"");
+      part = part.substr(0, br);
+    }
+    if (part.empty()) throw Error(where + ": empty key");
+    if (dot == std::string::npos) {
+      if (index >= 0) throw Error(where + ": the last part must be a key, not an entry");
+      toml::table parsed;
+      try {
+        parsed = toml::parse("v = " + value);
+      } catch (const toml::parse_error&) {
+        parsed.insert("v", value);  // a bare word: a string
+      }
+      t->insert_or_assign(part, *parsed.get("v"));
+      return;
+    }
+    if (index >= 0) {
+      toml::array* a = t->get_as<toml::array>(part);
+      if (!a || static_cast<std::size_t>(index) >= a->size() || !a->get(static_cast<std::size_t>(index))->is_table())
+        throw Error(where + ": the scene has " + std::to_string(a ? a->size() : 0) + " [[" + part + "]] entries");
+      t = a->get(static_cast<std::size_t>(index))->as_table();
+    } else {
+      if (!t->contains(part)) t->insert(part, toml::table{});
+      t = t->get_as<toml::table>(part);
+      if (!t) throw Error(where + ": " + part + " is not a table");
+    }
+    start = dot + 1;
+  }
+}
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& file, const Overrides& set) {
   Scene s;
   s.file = file;
   s.text = text;
@@ -242,6 +288,10 @@ Scene parse_scene(const std::string& text, const std::string& file) {
     const auto& b = e.source().begin;
     throw Error(file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
                 std::string(e.description()));
+  }
+  for (const auto& [k, v] : set) {
+    apply_override(tbl, k, v, file);
+    s.text += "\n# hfdem-mesh --set " + k + "=" + v;  // the model keeps what was run
   }
   Table root(&tbl, "", file);
   s.title = root.string("title", "");
@@ -465,12 +515,12 @@ Scene parse_scene(const std::string& text, const std::string& file) {
   return s;
 }
 
-Scene read_scene(const std::string& path) {
+Scene read_scene(const std::string& path, const Overrides& set) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open scene file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  return parse_scene(ss.str(), path, set);
 }
 
 }  // namespace hfdem::mesher

@@ -59,9 +59,12 @@ struct Scene {
   double extent() const;
 };
 
+/// `--set KEY=VALUE` overrides, applied to the parsed scene before validation, in order.
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+
 /// Parses and validates `path`; throws hfdem::Error with "FILE: key: message".
-Scene read_scene(const std::string& path);
+Scene read_scene(const std::string& path, const Overrides& set = {});
 /// Same, from text (`name` for messages).
-Scene parse_scene(const std::string& text, const std::string& name);
+Scene parse_scene(const std::string& text, const std::string& name, const Overrides& set = {});
 
 }  // namespace hfdem::mesher

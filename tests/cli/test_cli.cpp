@@ -215,6 +215,31 @@ TEST_F(Cli, MeshUnknownOption) {
   EXPECT_FALSE(fs::exists(path("model.h5")));
 }
 
+TEST_F(Cli, MeshSetOverridesAnyKeyValidatedAsInTheFile) {
+  write("scene.toml", kScene);
+  auto triangles = [](const std::string& out) {
+    const std::size_t at = out.find("triangles ");
+    return at == std::string::npos ? -1 : std::atoi(out.c_str() + at + 10);
+  };
+  Outcome r = run("hfdem-mesh", "scene.toml -o model.h5");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const int base = triangles(r.out);
+  r = run("hfdem-mesh", "scene.toml -o model.h5 --set mesh.size=0.25 --set rock.permeability=2e-12");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_GT(triangles(r.out), 3 * base);  // half the size: about four times the triangles
+  // Validated as in the file, named by key; a bad override leaves no model.
+  fs::remove(path("model.h5"));
+  r = run("hfdem-mesh", "scene.toml -o model.h5 --set rock.porosity=0");
+  expect_one_line_failure(r, "hfdem-mesh", "scene.toml: rock.porosity:");
+  r = run("hfdem-mesh", "scene.toml -o model.h5 --set rock.colour=1");
+  expect_one_line_failure(r, "hfdem-mesh", "rock.colour: unknown key");
+  r = run("hfdem-mesh", "scene.toml -o model.h5 --set fracture[0].aperture=1e-4");
+  expect_one_line_failure(r, "hfdem-mesh", "--set fracture[0].aperture: the scene has 0 [[fracture]] entries");
+  r = run("hfdem-mesh", "scene.toml -o model.h5 --set rock.porosity");
+  expect_one_line_failure(r, "hfdem-mesh", "--set: expected KEY=VALUE");
+  EXPECT_FALSE(fs::exists(path("model.h5")));
+}
+
 TEST_F(Cli, MeshRefusesTooManyTrianglesBeforeMeshingAndTheKeyRaisesTheCap) {
   auto scene = [](const std::string& mesh) {
     std::string s = kScene;
