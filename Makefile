@@ -4,7 +4,7 @@ CMAKE_ARGS ?=
 JOBS ?= $(shell nproc)
 DEMO_CASE := cases/seepage-impervious-1
 
-.PHONY: all build deps deps-render test sanitize fuzz bench stability demo cases clean format help
+.PHONY: all build deps deps-render test sanitize fuzz bench stability accuracy demo cases clean format help
 
 all: build
 
@@ -17,6 +17,7 @@ help:
 	@echo "make fuzz     libFuzzer on the scene reader and model validation (build-fuzz/, clang)"
 	@echo "make bench    pore-flow and mechanics step throughput tables (CPU) into build/bench-*.md"
 	@echo "make stability  the hard-physics stability suite (every scene; CI runs a subset) into build/stability/"
+	@echo "make accuracy error against wall time per case and knob -> docs/accuracy.md (QUICK=1: two cases, build/accuracy/)"
 	@echo "make clean    remove build/ and case outputs"
 
 deps:
@@ -67,6 +68,12 @@ bench: build
 	printf '\nIntact joints explicit (mechanics.intact_joints = "explicit"):\n' >> $(BUILD)/bench-mech.md
 	$(BUILD)/bin/hfdem-bench-mech --threads 2 --intact explicit >> $(BUILD)/bench-mech.md
 	@cat $(BUILD)/bench-mech.md
+
+# What accuracy costs in time: every case's sweep.toml -> docs/accuracy.md (QUICK=1: the machinery on two
+# cases, page under build/accuracy/). THREADS=N, BACKEND=cuda, CASES=a,b.
+accuracy: build
+	/usr/bin/python3 cases/accuracy.py --out $(BUILD)/accuracy $(if $(QUICK),--quick) $(if $(THREADS),--threads $(THREADS)) \
+	  $(if $(BACKEND),--backend $(BACKEND)) $(if $(CASES),--cases $(CASES))
 
 # Hard-physics scenes at real parameters: each completes or stops naming where and when (tests/stability).
 stability: build

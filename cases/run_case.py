@@ -67,12 +67,18 @@ def main():
     ap.add_argument("--samples", type=int, default=801)
     ap.add_argument("--figures", action="store_true")
     ap.add_argument("--smoke", action="store_true", help="coarse sizes only: feature checks, no convergence check")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
+    ap.add_argument("--no-explicit", action="store_true", help="skip the case's explicit-route run")
+    ap.add_argument("--out", default="", help="output folder (default: the case's out/)")
+    ap.add_argument("--metrics", default="", help="write the run's error and wall time as JSON here (make accuracy)")
+    ap.add_argument("--reference-lines", default="",
+                    help="folder of a reference run's line CSVs: the metrics' error is against them")
     a = ap.parse_args()
 
     case = os.path.abspath(a.case)
     name = os.path.basename(case)
     ref = load_reference(case)
-    out = os.path.join(case, "out")
+    out = os.path.abspath(a.out) if a.out else os.path.join(case, "out")
     os.makedirs(out, exist_ok=True)
     log = os.path.join(out, "run.log")
     open(log, "w").close()
@@ -107,7 +113,8 @@ def main():
         d = os.path.join(out, f"h{tag}")
         os.makedirs(d, exist_ok=True)
         model, results = os.path.join(d, "model.h5"), os.path.join(d, "results.h5")
-        t_mesh, txt = run([os.path.join(BIN, "hfdem-mesh"), scene, "-o", model, "--mesh-size", str(h)], log)
+        t_mesh, txt = run([os.path.join(BIN, "hfdem-mesh"), scene, "-o", model, "--mesh-size", str(h)] +
+                            [x for kv in a.set for x in ("--set", kv)], log)
         ntri = int(re.search(r"triangles (\d+)", txt).group(1))
         npore = int(re.search(r"pore nodes (\d+)", txt).group(1))
         t_solve, status, route, steps = solve(model, results, "direct")
@@ -121,7 +128,7 @@ def main():
 
     # The explicit route on the coarsest mesh, for the accuracy-versus-time table.
     explicit = None
-    if getattr(ref, "EXPLICIT", False):
+    if getattr(ref, "EXPLICIT", False) and not a.no_explicit:
         h = sizes[0]
         d = os.path.join(out, f"h{fmt_h(h)}")
         t_solve, status, route, steps = solve(os.path.join(d, "model.h5"), os.path.join(d, "explicit.h5"), "explicit")
@@ -185,12 +192,37 @@ def main():
                           f"({explicit['solve_s']:.2f} s vs {rows[0]['solve_s']:.2f} s)")
     for passed, msg in ref.check(lines, sizes, a.smoke):
         report(passed, msg)
+    if a.metrics:
+        write_metrics(a, ref, rows, lines, primary, drop, keep, ok)
 
     if a.figures:
         figures(case, name, out, sizes, lines, ref, field)
         if published and hasattr(ref, "PEER"):
             cost_figure(name, out, rows, ref)
     sys.exit(0 if ok else 1)
+
+
+def write_metrics(a, ref, rows, lines, primary, drop, keep, ok):
+    """The last size's error (published reference, else the reference run's lines) and wall times."""
+    import json
+    r = rows[-1]
+    h = r["mesh_size"]
+    if a.reference_lines:
+        rs, _, _, rv = read_line(os.path.join(a.reference_lines, os.path.basename(
+            [f for f in os.listdir(a.reference_lines) if f.startswith(f"line_{primary}_h")][0])))
+        ours = lines[primary][h][3]
+        drop = max(v for v in rv if v == v) - min(v for v in rv if v == v)  # the reference run's range
+        err = max(abs(ours[i] - rv[i]) / drop for i in keep if i < len(rv))
+        kind = f"max |p - p_ref| / {drop:g} along line {primary} against the reference run"
+    elif "published_error" in r:
+        err, kind = r["published_error"], "max error at the published reference points"
+    else:
+        err, kind = float("nan"), "none"
+    m = {"error": err, "error_kind": kind, "wall_s": r["mesh_s"] + r["solve_s"] + r["post_s"],
+         "solve_s": r["solve_s"], "triangles": r["triangles"], "passed": ok}
+    with open(a.metrics + ".tmp", "w") as f:
+        json.dump(m, f)
+    os.replace(a.metrics + ".tmp", a.metrics)
 
 
 def cost_figure(name, out, rows, ref):

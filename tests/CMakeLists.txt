@@ -30,6 +30,11 @@ add_test(NAME stability_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
          --bin ${HFDEM_BIN_DIR} --out ${CMAKE_BINARY_DIR}/stability-quick)
 set_tests_properties(stability_quick PROPERTIES LABELS stability RUN_SERIAL TRUE)
 
+# make accuracy's machinery (QUICK=1): two cases, each knob's quick values; fails on a run without metrics.
+add_test(NAME accuracy_quick COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/cases/accuracy.py --quick
+         --out ${CMAKE_BINARY_DIR}/accuracy-quick)
+set_tests_properties(accuracy_quick PROPERTIES LABELS smoke RUN_SERIAL TRUE)
+
 # Every case's full check (mesh, solve, post, reference) runs in CI: they take seconds.
 file(GLOB case_makefiles ${CMAKE_SOURCE_DIR}/cases/*/Makefile)
 foreach(mk ${case_makefiles})

@@ -62,10 +62,11 @@ def run(cmd, log):
     return time.perf_counter() - t0
 
 
-def mesh_and_solve(bin_dir, scene_path, out, tag, threads, log):
+def mesh_and_solve(bin_dir, scene_path, out, tag, threads, log, overrides=()):
     model = os.path.join(out, f"model{tag}.h5")
     results = os.path.join(out, f"results{tag}.h5")
-    t_mesh = run([os.path.join(bin_dir, "hfdem-mesh"), scene_path, "-o", model, "--quiet"], log)
+    t_mesh = run([os.path.join(bin_dir, "hfdem-mesh"), scene_path, "-o", model, "--quiet"] +
+                 [x for kv in overrides for x in ("--set", kv)], log)
     cmd = [os.path.join(bin_dir, "hfdem-solve"), model, "-o", results, "--no-progress"]
     if threads:
         cmd += ["--threads", str(threads)]
@@ -366,6 +367,9 @@ def main():
     ap.add_argument("--threads", default="")
     ap.add_argument("--figures", action="store_true")
     ap.add_argument("--rates", action="store_true", help="also rerun at half and twice the platen speed")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
+    ap.add_argument("--out", default="", help="output folder (default: out/)")
+    ap.add_argument("--metrics", default="", help="write the strength error and wall time as JSON here")
     a = ap.parse_args()
     a.bin = os.path.abspath(a.bin)
     for tool in ("hfdem-mesh", "hfdem-solve"):
@@ -377,12 +381,12 @@ def main():
         if f.read() != scene.scene_text():
             fail_exit("scene.toml differs from what scene.py writes: edit the parameters in scene.py and run "
                       "`python3 scene.py`")
-    out = os.path.join(HERE, "out")
+    out = os.path.abspath(a.out) if a.out else os.path.join(HERE, "out")
     os.makedirs(out, exist_ok=True)
     log = os.path.join(out, "run.log")
     open(log, "w").close()
 
-    results, t_mesh, t_solve = mesh_and_solve(a.bin, scene_path, out, "", a.threads, log)
+    results, t_mesh, t_solve = mesh_and_solve(a.bin, scene_path, out, "", a.threads, log, a.set)
     t0 = time.perf_counter()
     su = Setup(scene_path)
     res = Results(results)
@@ -399,6 +403,13 @@ def main():
         print("brazilian: wrote out/load_displacement.png, out/cracks.png, docs/img/brazilian-{load,cracks}.png")
     if a.rates:
         rates(a, out, log, rate_row(1.0, su.v, r, t_solve))
+    if a.metrics:
+        import json
+        m = {"error": abs(r["error"]), "error_kind": "|2 P_peak / (pi D) / tensile_strength - 1|",
+             "wall_s": t_mesh + t_solve + t_post, "solve_s": t_solve, "passed": not failed}
+        with open(a.metrics + ".tmp", "w") as f:
+            json.dump(m, f)
+        os.replace(a.metrics + ".tmp", a.metrics)
     for msg in failed:
         print(f"FAIL brazilian: {msg}", file=sys.stderr)
     if failed:

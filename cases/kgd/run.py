@@ -79,7 +79,8 @@ def solve_and_check(a, name, out, scene_path, ref, size, log):
         cmd = [os.path.join(a.bin, "hfdem-mesh"), scene_path, "-o", model, "--quiet"]
         if size:
             cmd += ["--fracture-size", str(size)]
-        run(cmd, log, name)
+        cmd += [x for kv in a.set for x in ("--set", kv)]
+        t_mesh, _ = run(cmd, log, name)
         cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--no-progress", "--backend", a.backend]
         if a.threads:
             cmd += ["--threads", a.threads]
@@ -92,10 +93,12 @@ def solve_and_check(a, name, out, scene_path, ref, size, log):
                                                               " ".join(r.stderr.strip().splitlines()[-1:])))
         m = re.search(r"\): (\d+) steps to", r.stderr)
         steps = int(m.group(1)) if m else float("nan")
-    _, info = run([post, "info", results], log, name)
+    t_post, info = run([post, "info", results], log, name)
     m = re.search(r"triangles (\d+)", info)
     triangles = int(m.group(1)) if m else float("nan")
-    _, txt = run([post, "fractures", results], log, name)
+    dt, txt = run([post, "fractures", results], log, name)
+    if not a.results:
+        a.pipeline_s = t_mesh + wall + t_post + dt
     rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(txt.strip().splitlines())]
     length = ref.length_m if a.regime == "M" else ref.length_k
     aperture = ref.aperture_m if a.regime == "M" else ref.aperture_k
@@ -126,9 +129,13 @@ def main():
     ap.add_argument("--sizes", default="", help="comma-separated element sizes along the path (default: the scene's)")
     ap.add_argument("--figures", action="store_true")
     ap.add_argument("--results", default="", help="check these results instead of running (e.g. from a GPU)")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
+    ap.add_argument("--out", default="", help="output folder (default: the case's out/)")
+    ap.add_argument("--metrics", default="", help="write the last size's errors and wall time as JSON here")
     a = ap.parse_args()
+    a.pipeline_s = float("nan")
     name = os.path.basename(os.path.abspath(a.case))
-    out = os.path.join(a.case, "out")
+    out = os.path.abspath(a.out) if a.out else os.path.join(a.case, "out")
     os.makedirs(out, exist_ok=True)
     scene_path = os.path.join(a.case, a.scene)
     ref = Reference(open(scene_path).read())
@@ -163,6 +170,15 @@ def main():
                 f.write("%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n" % row)
         if a.figures and size == sizes[-1]:
             figures(out, name, table, ref, a.regime)
+    if a.metrics:
+        import json
+        size, triangles, steps, wall, worst_l, worst_w = summary[-1]
+        m = {"error": max(worst_l, worst_w), "error_kind": "max of the half-length and %s errors against the %s "
+             "from t = %g s" % (col, vertex, a.after), "errors": {"half_length": worst_l, "aperture": worst_w},
+             "wall_s": a.pipeline_s, "solve_s": wall, "triangles": triangles, "steps": steps, "passed": not failed}
+        with open(a.metrics + ".tmp", "w") as f:
+            json.dump(m, f)
+        os.replace(a.metrics + ".tmp", a.metrics)
     with open(os.path.join(out, "convergence.csv"), "w") as f:
         f.write("path_element_size,triangles,steps,solve_seconds,max_length_error,max_aperture_error\n")
         for row in summary:

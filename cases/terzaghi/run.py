@@ -57,13 +57,17 @@ def main():
     ap.add_argument("--threads", default="")
     ap.add_argument("--size", type=float, default=0.5)
     ap.add_argument("--figures", action="store_true")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
+    ap.add_argument("--out", default="", help="output folder (default: out/)")
+    ap.add_argument("--metrics", default="", help="write the errors and wall time as JSON here (make accuracy)")
     a = ap.parse_args()
-    out = os.path.join(HERE, "out")
+    out = os.path.abspath(a.out) if a.out else os.path.join(HERE, "out")
     os.makedirs(out, exist_ok=True)
     model, results = os.path.join(out, "model.h5"), os.path.join(out, "results.h5")
     log = open(os.path.join(out, "log.txt"), "w")
-    run([os.path.join(a.bin, "hfdem-mesh"), os.path.join(HERE, "scene.toml"), "-o", model, "--mesh-size",
-         str(a.size), "--quiet"], log)
+    t_mesh, _ = run([os.path.join(a.bin, "hfdem-mesh"), os.path.join(HERE, "scene.toml"), "-o", model, "--mesh-size",
+                     str(a.size), "--quiet"] + [x for kv in a.set for x in ("--set", kv)], log)
+    t_post = 0.0
     cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--no-progress"]
     if a.threads:
         cmd += ["--threads", a.threads]
@@ -71,8 +75,9 @@ def main():
     post = os.path.join(a.bin, "hfdem-post")
     worst_p, worst_u, profiles, rows = 0.0, 0.0, {}, []
     for t in TIMES:
-        _, txt = run([post, "line", results, "--from", "0.5,0", "--to", "0.5,10", "--field", "pore_pressure",
-                      "--time", str(t), "--samples", "81"], log)
+        dt_post, txt = run([post, "line", results, "--from", "0.5,0", "--to", "0.5,10", "--field", "pore_pressure",
+                            "--time", str(t), "--samples", "81"], log)
+        t_post += dt_post
         prof = [(H - y, p) for _, _, y, p in read_csv(txt) if not math.isnan(p)]
         profiles[t] = prof
         err_p = max(abs(p - pressure(d, t)) for d, p in prof) / P0
@@ -91,6 +96,14 @@ def main():
     for tn, ep, u, ref, eu in rows:
         print("  t = %5.2f s: max |p - eq 30| = %.2f%% of P0, settlement %.4e m vs eq 31 %.4e m (%+.2f%%)"
               % (tn, 100 * ep, u, ref, 100 * (u / ref - 1)))
+    if a.metrics:
+        import json
+        m = {"error": max(worst_p, worst_u), "error_kind": "max of |p - eq 30| / P0 and |settlement / eq 31 - 1| at "
+             "t = 0.5, 2, 5, 10 s", "errors": {"pressure_over_P0": worst_p, "settlement": worst_u},
+             "wall_s": t_mesh + wall + t_post, "solve_s": wall, "passed": worst_p <= TOL and worst_u <= TOL}
+        with open(a.metrics + ".tmp", "w") as f:
+            json.dump(m, f)
+        os.replace(a.metrics + ".tmp", a.metrics)
     if a.figures:
         figures(out, profiles, results, post, log)
     if worst_p > TOL or worst_u > TOL:
