@@ -56,7 +56,11 @@ def default_size(sw):
     return sw.get("size", "")
 
 
-def run_one(case, sw, sets, size, out_dir, a, extra=()):
+def knob_name(k):
+    return k.get("label") or (k["key"] if isinstance(k["key"], str) else "+".join(k["key"]))
+
+
+def run_one(case, sw, sets, size, out_dir, a, extra=(), need_error=True):
     """One run of the case's runner; returns its metrics (dict) and the wall time of the runner."""
     os.makedirs(out_dir, exist_ok=True)
     metrics = os.path.join(out_dir, "metrics.json")
@@ -79,7 +83,7 @@ def run_one(case, sw, sets, size, out_dir, a, extra=()):
             f"(exit {r.returncode}): {tail}")
     with open(metrics) as f:
         m = json.load(f)
-    if not (isinstance(m.get("error"), (int, float)) and m["error"] == m["error"] and m.get("wall_s", 0) > 0):
+    if need_error and not (isinstance(m.get("error"), (int, float)) and m["error"] == m["error"] and m.get("wall_s", 0) > 0):
         die(f"{case}: {out_dir}: the metrics have no finite error or wall time: {m}")
     return m, wall
 
@@ -92,7 +96,7 @@ def sweep_case(case, a):
         rr = sw["reference_run"]
         d = os.path.join(out, "reference")
         print(f"accuracy: {case}: reference run ({rr.get('label', '')})", flush=True)
-        run_one(case, sw, list(rr.get("set", {}).items()), rr.get("size", default_size(sw)), d, a)
+        run_one(case, sw, list(rr.get("set", {}).items()), rr.get("size", default_size(sw)), d, a, need_error=False)
         ref_extra = ["--reference-lines", d]
     rows, seen = [], {}
     size_key = sw.get("size_key", "mesh.size")
@@ -102,15 +106,16 @@ def sweep_case(case, a):
             keys = k["key"] if isinstance(k["key"], list) else [k["key"]]
             sets = [] if keys == [size_key] and sw.get("size_in_command") else [(key, v) for key in keys]
             size = v if k["key"] == size_key else default_size(sw)
-            tag = (k["key"], fmt(v)) if v != k["default"] else ("default", "")
+            name = knob_name(k)
+            tag = (name, fmt(v)) if v != k["default"] else ("default", "")
             if tag in seen:  # every knob's default is the same run
                 m, wall = seen[tag]
             else:
-                d = os.path.join(out, f"{k['key']}={fmt(v)}")
-                print(f"accuracy: {case}: {k['key']} = {fmt(v)}", flush=True)
+                d = os.path.join(out, f"{name.replace('[', '').replace(']', '').replace(' ', '_')}={fmt(v)}")
+                print(f"accuracy: {case}: {name} = {fmt(v)}", flush=True)
                 m, wall = run_one(case, sw, sets if v != k["default"] else [], size, d, a, ref_extra)
                 seen[tag] = (m, wall)
-            rows.append({"case": case, "knob": k["key"], "value": fmt(v), "default": int(v == k["default"]),
+            rows.append({"case": case, "knob": name, "value": fmt(v), "default": int(v == k["default"]),
                          "error": m["error"], "error_kind": m["error_kind"], "wall_s": m["wall_s"],
                          "solve_s": m.get("solve_s", float("nan")), "passed": int(bool(m.get("passed"))),
                          "device": a.device})
@@ -131,11 +136,11 @@ def figure(case, sw, rows, png):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for i, k in enumerate(sw["knob"]):
-        pts = [r for r in rows if r["knob"] == k["key"]]
+        pts = [r for r in rows if r["knob"] == knob_name(k)]
         if not pts:
             continue
         ax.loglog([r["wall_s"] for r in pts], [max(r["error"], 1e-12) for r in pts], "o-", color=f"C{i}",
-                  label=k.get("label", k["key"]))
+                  label=knob_name(k))
         for r in pts:
             ax.annotate(r["value"], (r["wall_s"], max(r["error"], 1e-12)), textcoords="offset points",
                         xytext=(4, 3), fontsize=7, color=f"C{i}")

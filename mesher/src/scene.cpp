@@ -26,6 +26,14 @@ double Scene::extent() const {
 }
 
 namespace {
+/// A TOML number as a double. An integer beyond 2^53 has no exact double (value<double>() would be
+/// empty): it takes the nearest.
+double as_double(const toml::node& n) {
+  return n.is_integer() ? static_cast<double>(n.as_integer()->get()) : n.as_floating_point()->get();
+}
+}  // namespace
+
+namespace {
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> d(b.size() + 1);
@@ -70,7 +78,7 @@ class Table {
     const toml::node* n = node(key);
     if (!n) return def;
     if (!n->is_number()) fail(key, "expected a number");
-    const double v = n->value<double>().value();
+    const double v = as_double(*n);
     if (!std::isfinite(v)) fail(key, "must be finite (got " + fmt(v) + ")");
     return v;
   }
@@ -113,7 +121,7 @@ class Table {
     std::vector<double> v;
     for (const toml::node& e : *a) {
       if (!e.is_number()) fail(key, "expected an array of numbers");
-      const double x = e.value<double>().value();
+      const double x = as_double(e);
       if (!std::isfinite(x)) fail(key, "must be finite");
       v.push_back(x);
     }
@@ -212,7 +220,7 @@ void read_domain(Table& root, Scene& s) {
       const toml::array* p = (*a)[i].as_array();
       if (!p || p->size() != 2 || !(*p)[0].is_number() || !(*p)[1].is_number())
         d.fail("polygon", "point " + std::to_string(i) + " must be [x, y]");
-      s.domain.push_back({(*p)[0].value<double>().value(), (*p)[1].value<double>().value()});
+      s.domain.push_back({as_double((*p)[0]), as_double((*p)[1])});
       if (!std::isfinite(s.domain.back().x) || !std::isfinite(s.domain.back().y))
         d.fail("polygon", "point " + std::to_string(i) + " must be finite");
     }

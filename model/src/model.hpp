@@ -117,7 +117,8 @@ Model read_model(long long loc, const std::string& file);
 /// Opens `path`, checks kind and schema version, and reads it.
 Model read_model_file(const std::string& path);
 /// Checks the root attributes `kind` and `schema_version` of an open file; `what` names it in errors.
-void check_kind(long long root, const std::string& path, const char* kind, long long version, const char* what);
+void check_kind(long long root, const std::string& path, const char* kind, long long version, const char* what,
+                long long oldest = -1);
 /// Checks every index array against its range; throws naming the dataset and entry.
 void validate_model(const Model& m, const std::string& file);
 

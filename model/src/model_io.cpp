@@ -223,19 +223,21 @@ Model read_model(long long loc_ll, const std::string& f) {
   return m;
 }
 
-void check_kind(long long root_ll, const std::string& path, const char* kind, long long version, const char* what) {
+void check_kind(long long root_ll, const std::string& path, const char* kind, long long version, const char* what,
+                long long oldest) {
   const hid_t r = static_cast<hid_t>(root_ll);
   if (!h5::has_attr(r, kAttrKind) || h5::get_string(r, kAttrKind, path) != kind)
     throw Error(path + ": not an hfdem " + what + " file (attribute kind != " + kind + ")");
   const long long v = h5::get_int(r, kAttrVersion, path);
-  if (v != version)
+  if (v > version || v < (oldest < 0 ? version : oldest))
     throw Error(path + ": " + what + " schema_version " + std::to_string(v) + ", this hfdem reads " +
+                (oldest >= 0 && oldest < version ? std::to_string(oldest) + " to " : std::string()) +
                 std::to_string(version));
 }
 
 Model read_model_file(const std::string& path) {
   h5::Handle file = h5::open_read(path);
-  check_kind(file.id(), path, kModelKind, kModelVersion, "model");
+  check_kind(file.id(), path, kModelKind, kModelVersion, "model", kModelOldest);
   return read_model(file.id(), path);
 }
 

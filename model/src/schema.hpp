@@ -3,7 +3,8 @@
 #pragma once
 
 namespace hfdem::schema {
-constexpr long long kModelVersion = 4;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit, eq 27
+constexpr long long kModelVersion = 5;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit, eq 27; 5: junctions
+constexpr long long kModelOldest = 4;     // still read (no junction datasets: open junctions)
 constexpr long long kResultsVersion = 3;  // 2: fracture_pressure, next_output; 3: mechanics fields
 constexpr const char* kModelKind = "hfdem-model";
 constexpr const char* kResultsKind = "hfdem-results";

@@ -126,6 +126,13 @@ std::vector<FractureRow> fracture_rows(const Results& r) {
   if (m.inj_node.empty())
     throw Error(r.path + ": the model has no [[injection]] (fractures follows the hydraulic fracture from the first one)");
   const int inj = m.inj_node[0];
+  std::vector<int> at_injection{inj};
+  for (int jj = 0; jj < m.n_rule_junctions(); ++jj)
+    for (int i = m.fjunc_begin[jj]; i < m.fjunc_begin[jj + 1]; ++i)
+      if (m.fjunc_node[i] == inj) {
+        at_injection.clear();
+        for (int k = m.fjunc_begin[jj]; k < m.fjunc_begin[jj + 1]; ++k) at_injection.push_back(m.fjunc_node[k]);
+      }
   const bool has_aperture = r.has(kApertureField), has_pressure = r.has(schema::kFracturePressure);
   std::vector<FractureRow> rows;
   for (std::size_t i = 0; i < r.times.size(); ++i) {
@@ -138,15 +145,16 @@ std::vector<FractureRow> fracture_rows(const Results& r) {
       for (const int s : hf.segments) row.max_aperture = std::isnan(row.max_aperture) ? a[s] : std::fmax(row.max_aperture, a[s]);
       double open_sum = 0, all_sum = 0;
       int open_n = 0, all_n = 0;
-      for (int k = m.fnode_seg_begin[inj]; k < m.fnode_seg_begin[inj + 1]; ++k) {
-        const int s = m.fnode_seg[k];
-        all_sum += a[s];
-        ++all_n;
-        if (segment_open(m, damage, s)) {
-          open_sum += a[s];
-          ++open_n;
+      for (const int c : at_injection)  // the node, and the branch nodes of its junction
+        for (int k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) {
+          const int s = m.fnode_seg[k];
+          all_sum += a[s];
+          ++all_n;
+          if (segment_open(m, damage, s)) {
+            open_sum += a[s];
+            ++open_n;
+          }
         }
-      }
       row.injection_aperture = open_n ? open_sum / open_n : all_n ? all_sum / all_n : kNaN;
     }
     if (has_pressure) row.injection_pressure = r.field(i, schema::kFracturePressure)[inj];

@@ -101,10 +101,12 @@ std::array<std::vector<char>, kSides> side_vertices(const Model& m) {
 /// boundary between the two lines a/2 either side of the fracture (a lower-dimensional fracture meets
 /// the boundary at a point, a fracture of width a over its mouth, where a boundary potential rho g y
 /// differs from the vertex's at a kink of the boundary). 0 on a straight boundary.
-real mouth_elevation(const Model& m, idx c, real a, const std::vector<std::vector<idx>>& bnbr) {
+real mouth_elevation(const Model& m, idx c, const std::vector<real>& seg_aperture,
+                     const std::vector<std::vector<idx>>& bnbr) {
   const idx v = m.fnode_vertex[c];
   if (bnbr[v].size() != 2 || m.fnode_seg_begin[c + 1] == m.fnode_seg_begin[c]) return 0;
-  const idx g = m.fnode_seg[m.fnode_seg_begin[c]];
+  const idx g = m.fnode_seg[m.fnode_seg_begin[c]];  // the fracture's first segment: its direction and width
+  const real a = seg_aperture[g];
   const idx o = m.fnode_vertex[m.fseg_node[2 * g] == c ? m.fseg_node[2 * g + 1] : m.fseg_node[2 * g]];
   const real dx = m.vx[o] - m.vx[v], dy = m.vy[o] - m.vy[v], dl = std::hypot(dx, dy);
   const real nx = -dy / dl, ny = dx / dl;  // normal of the fracture
@@ -189,7 +191,7 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
       if (p.pore_bc[side] == PoreBc::Pressure) {
         // With gravity the side's potential p_b + rho g y, averaged over the fracture's mouth.
         s.fixed[c] = 1;
-        s.fixed_value[c] = s.initial[c] = v + (rho_g > 0 ? rho_g * mouth_elevation(m, c, node_aperture[c], bnbr) : 0.0);
+        s.fixed_value[c] = s.initial[c] = v + (rho_g > 0 ? rho_g * mouth_elevation(m, c, s.aperture0, bnbr) : 0.0);
         scale = std::fmax(scale, std::fabs(v));
       } else if (p.pore_bc[side] == PoreBc::Inflow) {
         s.inflow[c] += v * node_aperture[c];  // Darcy flux through the fracture's cross-section

@@ -64,6 +64,14 @@ TEST(SceneErrors, StringWhereNumberExpected) {
   EXPECT_THAT(msg, HasSubstr("expected a number"));
 }
 
+TEST(SceneErrors, IntegersBeyondDoublePrecisionAreNumbersNotACrash) {
+  // 2^53 + 1 has no exact double: it is taken as the nearest (a fuzzer found value<double>() empty here).
+  EXPECT_NO_THROW(parse_scene(box("[rock]\npermeability = 9007199254740993\n"), kFile));
+  const std::string msg = keyed_error(box("", "[mesh]\nsize = -9007199254740993\n"), "mesh.size");
+  EXPECT_THAT(msg, HasSubstr("must be > 0"));
+  EXPECT_NO_THROW(parse_scene(box("[[fracture]]\nfrom = [0, 1]\nto = [9007199254740993, 1]\nflow = \"impervious\"\n"), kFile));
+}
+
 TEST(SceneErrors, NegativePermeability) {
   const std::string msg = keyed_error(box("[rock]\npermeability = -1e-12\n"), "rock.permeability");
   EXPECT_THAT(msg, HasSubstr(">= 0"));

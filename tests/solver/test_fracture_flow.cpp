@@ -129,6 +129,25 @@ TEST(FractureFlowUnit, JunctionConductanceIsTheHarmonicRuleAndRelaxingConservesF
     const double f0 = fluid[0] + fluid[1] + fluid[2] + fluid[3];
     fracture_flow::junction_relax(Cpu{}, j, nq, sp(G), K, dt, {}, sp(fluid));
     EXPECT_NEAR(fluid[0] + fluid[1] + fluid[2] + fluid[3], f0, 1e-15 * f0) << dt;
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(q[i] >= 0 && q[i] <= 5e6) << dt << " " << i << ": " << q[i];
+    if (dt == 1e6)  // all at the storage-weighted mean, 1.6 MPa (node 3 is full at p = 0: it stores, no dry lag)
+      for (int i = 0; i < 4; ++i) EXPECT_NEAR(q[i], 1.6e6, 1e-6 * 1.6e6) << i;
+    // Node 3 dry (p = 0): it takes fluid at p = 0 until full, then stores; conserved, bounded. Short of
+    // 1e-4 of its room, the others' compressed fluid (8e-8 m^2) fills it; half empty, it cannot.
+    for (double missing : {1e-4, 0.5}) {
+      std::vector<real> r{5e6, 1e6, 3e6, 0.0};
+      for (int i = 0; i < 4; ++i) fluid[i] = V[i] * (1 + r[i] / K);
+      fluid[3] = (1 - missing) * V[3];
+      fracture_flow::NodeView nr{4, sp(r), sp(V), sp(inflow), sp(fixed), sp(fixed_value), sp(sb), sp(sg)};
+      const double g0 = fluid[0] + fluid[1] + fluid[2] + fluid[3];
+      fracture_flow::junction_relax(Cpu{}, j, nr, sp(G), K, dt, {}, sp(fluid));
+      EXPECT_NEAR(fluid[0] + fluid[1] + fluid[2] + fluid[3], g0, 1e-15 * g0) << dt;
+      for (int i = 0; i < 4; ++i) EXPECT_TRUE(r[i] >= 0 && r[i] <= 5e6) << dt << " " << i << ": " << r[i];
+      if (dt != 1e6) continue;
+      // Filled: one common pressure holding all the fluid. Not: every node near empty pressure.
+      const double p_eq = std::fmax(0.0, K * (g0 - (V[0] + V[1] + V[2] + V[3])) / (V[0] + V[1] + V[2] + V[3]));
+      for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], p_eq, 1e-6 * 1.6e6) << missing << " " << i;
+    }
   }
 }
 

@@ -182,40 +182,71 @@ void update_fluid(B b, NodeView n, SegmentView s, Span<const real> q, Span<const
 }
 
 /// The junctions' fluxes over dt, after the nodes' update (split step): backward Euler through each
-/// junction's centre, which holds no fluid. With s_b = V_b / (K dt_b) (infinite for a fixed node or a dry
-/// one), u_b = G_b s_b / (s_b + G_b), the centre is at p_J = sum u p / sum u and branch b takes
-/// u_b (p_J - p_b): exact conservation at every junction, and no limit on the step. `fluid` given: the
-/// coupled form (fluid held per node). `dt_node` given: local pseudo-time steps dt * dt_node[c].
+/// junction's centre, which holds no fluid. With s_b = V_b / (K dt_b), u_b = G_b s_b / (s_b + G_b) (G_b for
+/// a fixed node), the centre is at p_J = sum u p / sum u and branch b takes u_b (p_J - p_b): exact
+/// conservation at every junction, and no limit on the step. `fluid` given: the coupled form, fluid held
+/// per node, where a node with room to spare is dry (held at p = 0, u_b = G_b) until the inflow fills it;
+/// the dry set is settled by repeating the solve (a node's own virtual pressure K (F - V) / V is its
+/// start once it fills). `dt_node` given: local pseudo-time steps dt * dt_node[c].
 template <class B>
 void junction_relax(B b, JunctionView j, NodeView n, Span<const real> G, real bulk_modulus, real dt,
                     Span<const real> dt_node = {}, Span<real> fluid = {}) {
   const bool local = dt_node.size > 0, held = fluid.size > 0;
   forall(b, j.count, HFDEM_LAMBDA(idx jj) {
+    const idx i0 = j.begin[jj], i1 = j.begin[jj + 1];
+    auto storage = [&](idx c) { return n.volume[c] / (bulk_modulus * dt * (local ? dt_node[c] : 1.0)); };
+    auto start = [&](idx c) {  // the pressure the backward-Euler step starts from
+      return held && !n.fixed[c] ? bulk_modulus * (fluid[c] - n.volume[c]) / n.volume[c] : n.pressure[c];
+    };
+    unsigned long long dry = 0;  // bit i - i0 (the first 64 branches): held at p = 0 this pass
+    if (held)
+      for (idx i = i0; i < i1 && i - i0 < 64; ++i)
+        if (G[i] > 0 && !n.fixed[j.node[i]] && fluid[j.node[i]] < n.volume[j.node[i]]) dry |= 1ull << (i - i0);
+    auto is_dry = [&](idx i) { return i - i0 < 64 && ((dry >> (i - i0)) & 1ull); };
     auto rate = [&](idx i) {  // u_b
       const idx c = j.node[i];
-      const bool stiff = n.fixed[c] || (held && !(n.pressure[c] > 0));
-      if (stiff) return G[i];
-      const real s = n.volume[c] / (bulk_modulus * dt * (local ? dt_node[c] : 1.0));
+      if (n.fixed[c] || is_dry(i)) return G[i];
+      const real s = storage(c);
       return G[i] * s / (s + G[i]);
     };
-    real su = 0, sp = 0;
-    for (idx i = j.begin[jj]; i < j.begin[jj + 1]; ++i) {
-      if (!(G[i] > 0)) continue;
-      const real u = rate(i);
-      su += u;
-      sp += u * n.pressure[j.node[i]];
+    real pj = 0;
+    for (int pass = 0; pass <= 2 * (i1 - i0) + 2; ++pass) {
+      real su = 0, sp = 0;
+      for (idx i = i0; i < i1; ++i) {
+        if (!(G[i] > 0)) continue;
+        const real u = rate(i);
+        su += u;
+        sp += u * (is_dry(i) ? 0.0 : start(j.node[i]));
+      }
+      if (!(su > 0)) return;
+      pj = sp / su;
+      if (!held) break;
+      bool changed = false;
+      for (idx i = i0; i < i1 && i - i0 < 64; ++i) {
+        const idx c = j.node[i];
+        if (!(G[i] > 0) || n.fixed[c]) continue;
+        if (is_dry(i) && fluid[c] + G[i] * pj * dt > n.volume[c]) {  // fills: wet from its own start
+          dry &= ~(1ull << (i - i0));
+          changed = true;
+        } else if (!is_dry(i)) {
+          const real s = storage(c), p1 = (s * start(c) + G[i] * pj) / (s + G[i]);
+          if (p1 < 0) {  // empties below full: dry
+            dry |= 1ull << (i - i0);
+            changed = true;
+          }
+        }
+      }
+      if (!changed) break;
     }
-    if (!(su > 0)) return;
-    const real pj = sp / su;
-    for (idx i = j.begin[jj]; i < j.begin[jj + 1]; ++i) {
+    for (idx i = i0; i < i1; ++i) {
       const idx c = j.node[i];
       if (!(G[i] > 0) || n.fixed[c]) continue;
-      const real q = rate(i) * (pj - n.pressure[c]);
+      const real q = rate(i) * (pj - (is_dry(i) ? 0.0 : start(c)));
       if (held) {
         fluid[c] += q * dt;
         n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
       } else {
-        n.pressure[c] += bulk_modulus * q * dt * (local ? dt_node[c] : 1.0) / n.volume[c];
+        n.pressure[c] += q / storage(c);
       }
     }
   });
