@@ -57,15 +57,22 @@ HydraulicFracture hydraulic_fracture(const Model& m, const std::vector<double>& 
   // injection node, for accuracy); where the covariance is isotropic, the direction to the farthest node.
   const int v0 = m.fnode_vertex[inj];
   const double x0 = m.vx[v0], y0 = m.vy[v0];
-  const double n = static_cast<double>(hf.nodes.size());
+  // Each vertex once (a junction's branch nodes share theirs).
+  std::vector<int> verts;
+  {
+    std::vector<char> seen_v(static_cast<std::size_t>(m.n_vertices()), 0);
+    for (const int c : hf.nodes)
+      if (!seen_v[m.fnode_vertex[c]]++) verts.push_back(m.fnode_vertex[c]);
+  }
+  const double n = static_cast<double>(verts.size());
   double mx = 0, my = 0;
-  for (const int c : hf.nodes) {
-    mx += (m.vx[m.fnode_vertex[c]] - x0) / n;
-    my += (m.vy[m.fnode_vertex[c]] - y0) / n;
+  for (const int v : verts) {
+    mx += (m.vx[v] - x0) / n;
+    my += (m.vy[v] - y0) / n;
   }
   double cxx = 0, cyy = 0, cxy = 0;
-  for (const int c : hf.nodes) {
-    const double dx = m.vx[m.fnode_vertex[c]] - x0 - mx, dy = m.vy[m.fnode_vertex[c]] - y0 - my;
+  for (const int v : verts) {
+    const double dx = m.vx[v] - x0 - mx, dy = m.vy[v] - y0 - my;
     cxx += dx * dx / n;
     cyy += dy * dy / n;
     cxy += dx * dy / n;
@@ -79,8 +86,8 @@ HydraulicFracture hydraulic_fracture(const Model& m, const std::vector<double>& 
     double far = -1;
     ux = 1;
     uy = 0;
-    for (const int c : hf.nodes) {
-      const double dx = m.vx[m.fnode_vertex[c]] - x0, dy = m.vy[m.fnode_vertex[c]] - y0, d = std::hypot(dx, dy);
+    for (const int v : verts) {
+      const double dx = m.vx[v] - x0, dy = m.vy[v] - y0, d = std::hypot(dx, dy);
       if (d > far * (1 + 1e-12)) {
         far = d;
         ux = dx / d;
@@ -99,8 +106,8 @@ HydraulicFracture hydraulic_fracture(const Model& m, const std::vector<double>& 
   }
   hf.axis_x = ux;
   hf.axis_y = uy;
-  for (const int c : hf.nodes) {
-    const double p = (m.vx[m.fnode_vertex[c]] - x0) * ux + (m.vy[m.fnode_vertex[c]] - y0) * uy;
+  for (const int v : verts) {
+    const double p = (m.vx[v] - x0) * ux + (m.vy[v] - y0) * uy;
     hf.wing_a = std::fmax(hf.wing_a, p);
     hf.wing_b = std::fmax(hf.wing_b, -p);
   }
