@@ -213,7 +213,7 @@ def page(results, a):
         png = os.path.join(img_dir, f"accuracy-{case}.png")
         figure(case, sw, rows, png)
         lines += [f"## {case}", "", sw.get("about", "").strip(), "",
-                  f"Error: {rows[0]['error_kind']}, against {sw['reference']}.", "",
+                  f"Error: {rows[0]['error_kind']} (reference: {sw['reference']}).", "",
                   f"![{case}](img/accuracy-{case}.png)", "",
                   "| knob | value | error | wall time [s] | solve [s] | check |", "| --- | --- | --- | --- | --- | --- |"]
         for r in rows:
