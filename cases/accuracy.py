@@ -60,13 +60,14 @@ def knob_name(k):
     return k.get("label") or (k["key"] if isinstance(k["key"], str) else "+".join(k["key"]))
 
 
-def run_one(case, sw, sets, size, out_dir, a, extra=(), need_error=True):
+def run_one(case, sw, sets, size, out_dir, a, extra=(), need_error=True, threads=None):
     """One run of the case's runner; returns its metrics (dict) and the wall time of the runner."""
     os.makedirs(out_dir, exist_ok=True)
     metrics = os.path.join(out_dir, "metrics.json")
     if os.path.exists(metrics):
         os.remove(metrics)
-    subst = {"py": PY, "root": ROOT, "case": os.path.join(HERE, case), "threads": a.threads, "size": fmt(size),
+    subst = {"py": PY, "root": ROOT, "case": os.path.join(HERE, case),
+             "threads": a.threads if threads is None else fmt(threads), "size": fmt(size),
              "backend": a.backend}
     cmd = [c.format(**subst) for c in sw["command"]]
     for key, value in sets:
@@ -104,7 +105,9 @@ def sweep_case(case, a):
         values = k.get("quick", []) if a.quick else k["values"]
         for v in values:
             keys = k["key"] if isinstance(k["key"], list) else [k["key"]]
-            sets = [] if keys == [size_key] and sw.get("size_in_command") else [(key, v) for key in keys]
+            # "threads" is the solver's, not a scene key; the size may travel in the runner's command.
+            sets = [] if keys == ["threads"] or (keys == [size_key] and sw.get("size_in_command")) else \
+                [(key, v) for key in keys]
             size = v if k["key"] == size_key else default_size(sw)
             name = knob_name(k)
             tag = (name, fmt(v)) if v != k["default"] else ("default", "")
@@ -113,7 +116,8 @@ def sweep_case(case, a):
             else:
                 d = os.path.join(out, f"{name.replace('[', '').replace(']', '').replace(' ', '_')}={fmt(v)}")
                 print(f"accuracy: {case}: {name} = {fmt(v)}", flush=True)
-                m, wall = run_one(case, sw, sets if v != k["default"] else [], size, d, a, ref_extra)
+                m, wall = run_one(case, sw, sets if v != k["default"] else [], size, d, a, ref_extra,
+                                  threads=v if keys == ["threads"] else None)
                 seen[tag] = (m, wall)
             rows.append({"case": case, "knob": name, "value": fmt(v), "default": int(v == k["default"]),
                          "error": m["error"], "error_kind": m["error_kind"], "wall_s": m["wall_s"],
