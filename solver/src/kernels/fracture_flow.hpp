@@ -246,7 +246,8 @@ void junction_relax(B b, JunctionView j, NodeView n, Span<const real> G, real bu
         fluid[c] += q * dt;
         n.pressure[c] = fluid_pressure(fluid[c], n.volume[c], bulk_modulus);
       } else {
-        n.pressure[c] += q / storage(c);
+        const real s = storage(c);
+        if (s > 0) n.pressure[c] += q / s;
       }
     }
   });
