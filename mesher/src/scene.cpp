@@ -31,9 +31,6 @@ namespace {
 double as_double(const toml::node& n) {
   return n.is_integer() ? static_cast<double>(n.as_integer()->get()) : n.as_floating_point()->get();
 }
-}  // namespace
-
-namespace {
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> d(b.size() + 1);

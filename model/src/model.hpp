@@ -104,6 +104,8 @@ struct Model {
   std::int32_t n_mech_bc() const;
   /// Junctions: listed ones (intersection rule) and open ones (a shared node of three or more segments).
   std::int32_t n_junctions() const;
+  /// Per fracture node, the listed junction it is a branch node of, or -1.
+  std::vector<std::int32_t> fnode_junction() const;
   /// Listed junctions (intersection rule) only.
   std::int32_t n_rule_junctions() const { return static_cast<std::int32_t>(fjunc_begin.size()) - 1; }
   /// Extra pore nodes created by splitting across fractures.

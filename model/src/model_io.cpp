@@ -19,6 +19,13 @@ std::int32_t Model::n_junctions() const {
   return n + n_rule_junctions();
 }
 
+std::vector<std::int32_t> Model::fnode_junction() const {
+  std::vector<std::int32_t> j(fnode_vertex.size(), -1);
+  for (std::int32_t jj = 0; jj < n_rule_junctions(); ++jj)
+    for (std::int32_t i = fjunc_begin[jj]; i < fjunc_begin[jj + 1]; ++i) j[fjunc_node[i]] = jj;
+  return j;
+}
+
 std::int32_t Model::n_mech_bc() const {
   std::int32_t n = 0;
   for (std::int32_t b : bedge_bc) n = b + 1 > n ? b + 1 : n;

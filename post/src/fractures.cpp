@@ -27,9 +27,7 @@ HydraulicFracture hydraulic_fracture(const Model& m, const std::vector<double>& 
   seen_node[inj] = 1;
   std::vector<int> queue{inj};
   // The branch nodes of a junction (intersection rule) are one place: reaching one reaches all.
-  std::vector<int> junction(static_cast<std::size_t>(m.n_fnodes()), -1);
-  for (int jj = 0; jj < m.n_rule_junctions(); ++jj)
-    for (int i = m.fjunc_begin[jj]; i < m.fjunc_begin[jj + 1]; ++i) junction[m.fjunc_node[i]] = jj;
+  const std::vector<int> junction = m.fnode_junction();
   for (std::size_t q = 0; q < queue.size(); ++q) {
     const int c = queue[q];
     if (junction[c] >= 0)
@@ -134,12 +132,8 @@ std::vector<FractureRow> fracture_rows(const Results& r) {
     throw Error(r.path + ": the model has no [[injection]] (fractures follows the hydraulic fracture from the first one)");
   const int inj = m.inj_node[0];
   std::vector<int> at_injection{inj};
-  for (int jj = 0; jj < m.n_rule_junctions(); ++jj)
-    for (int i = m.fjunc_begin[jj]; i < m.fjunc_begin[jj + 1]; ++i)
-      if (m.fjunc_node[i] == inj) {
-        at_injection.clear();
-        for (int k = m.fjunc_begin[jj]; k < m.fjunc_begin[jj + 1]; ++k) at_injection.push_back(m.fjunc_node[k]);
-      }
+  if (const int jj = m.fnode_junction()[inj]; jj >= 0)
+    at_injection.assign(m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
   const bool has_aperture = r.has(kApertureField), has_pressure = r.has(schema::kFracturePressure);
   std::vector<FractureRow> rows;
   for (std::size_t i = 0; i < r.times.size(); ++i) {

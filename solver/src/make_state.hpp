@@ -1,6 +1,5 @@
 // Allocation of a run's state: only the modules the scene switches on hold arrays (state.hpp).
 #pragma once
-#include <algorithm>
 #include <vector>
 
 #include "error.hpp"
@@ -64,12 +63,11 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
 /// Growth starts from a notch: the fracture-path joints at each injection node are broken at t = 0.
 inline void notch_injections(const Model& m, MechanicsSetup& ms) {
   std::vector<idx> at;  // the injection nodes, and every branch node of a junction they belong to
+  const std::vector<idx> junction = m.fnode_junction();
   for (idx c : m.inj_node) {
-    at.push_back(c);
-    for (idx jj = 0; jj < m.n_rule_junctions(); ++jj)
-      if (std::find(m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1], c) !=
-          m.fjunc_node.begin() + m.fjunc_begin[jj + 1])
-        at.insert(at.end(), m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
+    const idx jj = junction[c];
+    if (jj < 0) at.push_back(c);
+    else at.insert(at.end(), m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
   }
   for (idx c : at)
     for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) {

@@ -122,21 +122,11 @@ void assemble_fracture(const Model& m, const FractureSetup& fs, bool with_pore, 
   }
   // Junctions under the intersection rule: the centre (no storage) eliminated, branch to branch
   // G_i G_k / sum G (fracture_flow::junction_relax at dp/dt = 0).
-  const std::vector<real> G = junction_conductance(m, fs);
-  for (idx jj = 0; jj < m.n_rule_junctions(); ++jj) {
-    const idx i0 = m.fjunc_begin[jj], i1 = m.fjunc_begin[jj + 1];
-    real sum = 0;
-    for (idx i = i0; i < i1; ++i) sum += G[i];
-    if (!(sum > 0)) continue;
-    for (idx i = i0; i < i1; ++i)
-      for (idx k = i0; k < i1; ++k) {
-        if (k == i || !(G[i] > 0) || !(G[k] > 0)) continue;
-        const real c = G[i] * G[k] / sum;
-        const idx ci = np + m.fjunc_node[i], ck = np + m.fjunc_node[k];
-        a.add(a.uid[ci], ck, c);
-        a.add(a.uid[ci], ci, -c);
-      }
-  }
+  fracture_flow::for_junction_pairs(m.fjunc_begin, m.fjunc_node, junction_conductance(m, fs),
+                                    [&](idx ci, idx ck, real c) {
+                                      a.add(a.uid[np + ci], np + ck, c);
+                                      a.add(a.uid[np + ci], np + ci, -c);
+                                    });
   for (idx c = 0; c < a.nc; ++c) {
     if (a.uid[np + c] >= 0) a.b[a.uid[np + c]] += fs.inflow[c];
     a.flow_scale += std::fabs(fs.inflow[c]);

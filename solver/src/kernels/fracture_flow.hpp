@@ -1,6 +1,7 @@
 // Fracture flow on conductive fractures (eq 1-3) and fracture-matrix exchange (eq 13-18).
 #pragma once
 #include <cmath>
+#include <vector>
 
 #include "backend/array.hpp"
 #include "kernels/checks.hpp"
@@ -79,6 +80,21 @@ HFDEM_HD inline void junction_conductances(const JunctionView& j, idx jj, Span<c
   for (idx i = i0; i < i1; ++i) {
     const real kb = takes_part(i) ? k_of(i) : 0.0;
     G[i] = kb > 0 && kj > 0 ? 2 * kb * kj / (viscosity * (kb + kj)) : 0.0;
+  }
+}
+
+/// Host assembly: every ordered pair (i, k) of branch nodes of a junction, joined through its centre (no
+/// storage) by G_i G_k / sum G: f(node i, node k, conductance) (the steady and implicit solves).
+template <class F>
+void for_junction_pairs(const std::vector<idx>& begin, const std::vector<idx>& node, const std::vector<real>& G, F f) {
+  if (G.empty()) return;
+  for (std::size_t jj = 0; jj + 1 < begin.size(); ++jj) {
+    real sum = 0;
+    for (idx i = begin[jj]; i < begin[jj + 1]; ++i) sum += G[i];
+    if (!(sum > 0)) continue;
+    for (idx i = begin[jj]; i < begin[jj + 1]; ++i)
+      for (idx k = begin[jj]; k < begin[jj + 1]; ++k)
+        if (k != i && G[i] > 0 && G[k] > 0) f(node[i], node[k], G[i] * G[k] / sum);
   }
 }
 

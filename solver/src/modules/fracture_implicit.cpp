@@ -29,17 +29,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
                                const std::vector<real>& pp, std::vector<real>* ex, const std::vector<real>& G) {
   const bool with_ex = !X.empty();
   // Junctions: branch i to branch k through the centre (no storage), G_i G_k / sum G (junction_relax).
-  auto for_junction_pairs = [&](auto f) {
-    if (G.empty()) return;
-    for (std::size_t jj = 0; jj + 1 < j_begin_.size(); ++jj) {
-      real sum = 0;
-      for (idx i = j_begin_[jj]; i < j_begin_[jj + 1]; ++i) sum += G[i];
-      if (!(sum > 0)) continue;
-      for (idx i = j_begin_[jj]; i < j_begin_[jj + 1]; ++i)
-        for (idx k = j_begin_[jj]; k < j_begin_[jj + 1]; ++k)
-          if (k != i && G[i] > 0 && G[k] > 0) f(j_node_[i], j_node_[k], G[i] * G[k] / sum);
-    }
-  };
+  auto for_junction_pairs = [&](auto f) { fracture_flow::for_junction_pairs(j_begin_, j_node_, G, f); };
   // Cavitated (known, p = 0) nodes do not lose fluid to pore suction (fracture_flow::exchange_partner).
   auto partner = [&](idx c, idx slot) {
     return fracture_flow::exchange_partner(p[c], pp[face_pore_[slot]], cavitated_[c] != 0);
