@@ -33,6 +33,7 @@ if(HFDEM_CUDA)
 endif()
 
 project(hfdem VERSION 0.1.0 LANGUAGES C CXX)
+include(GNUInstallDirs)
 if(HFDEM_CUDA)
   enable_language(CUDA)
   set(CMAKE_CUDA_STANDARD 17)
@@ -79,6 +80,10 @@ add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(mesher)
 add_subdirectory(post)
+
+# Install: the three tools (bin/), the pvpython scripts (share/hfdem/), the docs (share/doc/hfdem/).
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 enable_testing()
 find_package(GTest REQUIRED)

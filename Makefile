@@ -5,6 +5,7 @@ JOBS ?= $(shell nproc)
 DEMO_CASE := cases/seepage-impervious-1
 
 .PHONY: all build deps deps-render test sanitize fuzz bench stability accuracy demo cases clean format help
+.PHONY: install
 
 all: build
 
@@ -18,6 +19,7 @@ help:
 	@echo "make bench    pore-flow and mechanics step throughput tables (CPU) into build/bench-*.md"
 	@echo "make stability  the hard-physics stability suite (every scene; CI runs a subset) into build/stability/"
 	@echo "make accuracy error against wall time per case and knob -> docs/accuracy.md (QUICK=1: two cases, build/accuracy/)"
+	@echo "make install  PREFIX=P: the tools into P/bin, scripts into P/share/hfdem, docs into P/share/doc/hfdem"
 	@echo "make clean    remove build/ and case outputs"
 
 deps:
@@ -31,6 +33,11 @@ $(BUILD)/build.ninja:
 
 build: $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The three tools, pvpython scripts and docs into PREFIX (bin/, share/hfdem/, share/doc/hfdem/; docs/install.md).
+install: $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS) --target hfdem-mesh hfdem-solve hfdem-post
+	cmake --install $(BUILD) $(if $(PREFIX),--prefix $(PREFIX))
 
 test: deps
 	$(MAKE) build

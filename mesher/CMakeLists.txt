@@ -10,3 +10,6 @@ target_link_libraries(hfdem_mesher PUBLIC hfdem_topology CGAL::CGAL ${GMSH_LIBRA
 
 add_executable(hfdem-mesh src/main.cpp)
 target_link_libraries(hfdem-mesh PRIVATE hfdem_mesher)
+# Installed binaries keep the runpath to libraries outside the system dirs (HDF5, VTK).
+set_target_properties(hfdem-mesh PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
+install(TARGETS hfdem-mesh RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -22,3 +22,6 @@ endif()
 
 add_executable(hfdem-solve src/main.cpp)
 target_link_libraries(hfdem-solve PRIVATE hfdem_solver)
+# Installed binaries keep the runpath to libraries outside the system dirs (HDF5, VTK).
+set_target_properties(hfdem-solve PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
+install(TARGETS hfdem-solve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
