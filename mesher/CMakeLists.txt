@@ -1,5 +1,5 @@
 # Scene reader and FDEM topology (no CGAL or gmsh: tests and tools can build models from their own meshes).
-add_library(hfdem_topology STATIC src/scene.cpp src/topology.cpp)
+add_library(hfdem_topology STATIC src/scene.cpp src/dfn.cpp src/topology.cpp)
 target_include_directories(hfdem_topology PUBLIC src)
 target_link_libraries(hfdem_topology PUBLIC hfdem_model tomlplusplus::tomlplusplus)
 

@@ -4,7 +4,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
+#include "dfn.hpp"
 #include "error.hpp"
 #include "geometry.hpp"
 #include "meshing.hpp"
@@ -84,6 +86,20 @@ int main(int argc, char** argv) {
     }
     const mesher::TriMesh tm = mesher::mesh_pslg(g, s.mesh_size, s.fracture_size);
     const Model m = mesher::build_model(s, tm);
+    // A random set's realisation goes beside the model, loadable as a [[fracture_set]] file.
+    std::string stem = out;
+    if (stem.size() > 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) stem.resize(stem.size() - 3);
+    std::vector<std::string> realisations;
+    for (std::size_t i = 0; i < s.fracture_sets.size(); ++i) {
+      const mesher::FractureSet& fs = s.fracture_sets[i];
+      if (!fs.random) continue;
+      const std::string path = stem + ".fracture_set-" + std::to_string(i) + ".csv";
+      mesher::write_dfn_csv(path, fs.segments,
+                            "hfdem-mesh " + scene_path + ": fracture_set[" + std::to_string(i) + "].random, " +
+                                std::to_string(fs.segments.size()) + " fractures (scene fracture[" +
+                                std::to_string(fs.first) + "] on)");
+      realisations.push_back(path);
+    }
     write_model(out, m);
     if (!quiet)
       std::printf(
@@ -91,6 +107,8 @@ int main(int argc, char** argv) {
           "  fracture segments %d, fracture nodes %d, junctions %d (%d by the intersection rule), boundary edges %zu\n",
           scene_path.c_str(), out.c_str(), m.n_triangles(), m.n_joints(), m.n_vertices(), m.n_pore(),
           m.n_split(), m.n_fsegs(), m.n_fnodes(), m.n_junctions(), m.n_rule_junctions(), m.bedge_tri.size());
+    if (!quiet)
+      for (const std::string& r : realisations) std::printf("  random fracture set -> %s\n", r.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hfdem-mesh: error: %s\n", e.what());

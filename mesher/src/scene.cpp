@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "dfn.hpp"
 #include "error.hpp"
 
 namespace hfdem::mesher {
@@ -235,6 +237,150 @@ void read_domain(Table& root, Scene& s) {
   d.finish();
 }
 
+/// The [[fracture]] keys besides from/to (also a [[fracture_set]]'s defaults and a DFN file's columns).
+void read_fracture_properties(Table& t, FractureSpec& f, const Params& p) {
+  const std::string flow = t.string("flow", f.flow == FractureFlow::Impervious ? "impervious" : "conductive");
+  if (flow == "impervious") f.flow = FractureFlow::Impervious;
+  else if (flow == "conductive") f.flow = FractureFlow::Conductive;
+  else t.fail("flow", "must be \"impervious\" or \"conductive\" (got \"" + flow + "\")");
+  f.aperture = t.positive("aperture", f.aperture);
+  f.permeability = t.positive("permeability", f.permeability);
+  f.normal_permeability = t.positive("normal_permeability", f.normal_permeability);
+  f.exchange_coefficient = t.non_negative("exchange_coefficient", f.exchange_coefficient);
+  f.friction_angle = t.in_range("friction_angle", f.friction_angle < 0 ? p.friction_angle : f.friction_angle, 0, 90,
+                                false, true);
+  if (f.normal_permeability > 0 && f.exchange_coefficient >= 0)
+    t.fail(t.has("exchange_coefficient") ? "exchange_coefficient" : "normal_permeability",
+           "give normal_permeability or exchange_coefficient, not both");
+  const std::string rule = t.string("intersection", f.open_crossing ? "open" : "harmonic");
+  if (rule == "open") f.open_crossing = true;
+  else if (rule == "harmonic") f.open_crossing = false;
+  else t.fail("intersection", "must be \"harmonic\" or \"open\" (got \"" + rule + "\")");
+}
+
+RandomDfn read_random_dfn(Table& t, const Scene& s) {
+  RandomDfn r;
+  const double seed = t.non_negative("seed", 1);
+  if (seed != std::floor(seed) || seed >= 9.2e18) t.fail("seed", "must be a whole number in [0, 2^63)");
+  r.seed = static_cast<std::uint64_t>(seed);
+  const bool hc = t.has("count"), hp = t.has("p21");
+  if (hc == hp) t.fail("count", "give exactly one of count (fractures) or p21 (total length per area, 1/m)");
+  if (hc) {
+    const double c = t.positive("count", 0);
+    if (c != std::floor(c) || c > kMaxRandomFractures)
+      t.fail("count", "must be a whole number in [1, " + std::to_string(kMaxRandomFractures) + "]");
+    r.count = static_cast<long>(c);
+  } else {
+    r.p21 = t.positive("p21", 0);
+  }
+  const std::string dist = t.string("length_distribution", "fixed");
+  auto need = [&](const char* key) {
+    if (!t.has(key)) t.fail(key, "is required with length_distribution = \"" + dist + "\"");
+    return t.positive(key, 0);
+  };
+  if (dist == "fixed") {
+    r.length = RandomDfn::Length::Fixed;
+    r.length_value = need("length");
+  } else if (dist == "power-law") {
+    r.length = RandomDfn::Length::PowerLaw;
+    r.length_min = need("length_min");
+    r.length_max = need("length_max");
+    r.length_exponent = t.positive("length_exponent", r.length_exponent);
+  } else if (dist == "log-normal") {
+    r.length = RandomDfn::Length::LogNormal;
+    r.length_mean = need("length_mean");
+    r.length_std = need("length_std");
+    r.length_min = t.non_negative("length_min", 0);
+    r.length_max = t.positive("length_max", 0);
+  } else {
+    t.fail("length_distribution", "must be \"fixed\", \"power-law\" or \"log-normal\" (got \"" + dist + "\")");
+  }
+  if (r.length_max > 0 && !(r.length_max > r.length_min)) t.fail("length_max", "must be > length_min");
+  r.orientation = t.number("orientation", 0);
+  r.kappa = t.in_range("orientation_kappa", 0, 0, 1e6, false, false);
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const Point& q : s.domain) {
+    x0 = std::fmin(x0, q.x), y0 = std::fmin(y0, q.y), x1 = std::fmax(x1, q.x), y1 = std::fmax(y1, q.y);
+  }
+  r.region = {x0, y0, x1, y1};
+  if (t.has("region")) {
+    const auto g = t.numbers("region", 4);
+    if (!(g[2] > g[0] && g[3] > g[1])) t.fail("region", "must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+    r.region = {g[0], g[1], g[2], g[3]};
+  }
+  if (r.p21 > 0 && r.length == RandomDfn::Length::Fixed) {
+    const double n = r.p21 * (r.region[2] - r.region[0]) * (r.region[3] - r.region[1]) / r.length_value;
+    if (n > kMaxRandomFractures)
+      t.fail("p21", "makes about " + fmt(n) + " fractures, above " + std::to_string(kMaxRandomFractures));
+  }
+  t.finish();
+  return r;
+}
+
+/// [[fracture_set]] i: its fractures appended to s.fractures, the set's keys as their defaults.
+void read_fracture_set(const toml::table* tbl, int i, Scene& s) {
+  const std::string name = "fracture_set[" + std::to_string(i) + "]";
+  Table t(tbl, name, s.file);
+  FractureSpec def;
+  read_fracture_properties(t, def, s.params);
+  const bool hf = t.has("file"), hr = t.has("random");
+  if (hf == hr) t.fail("file", "give exactly one of file = \"dfn.csv\" or random = {...}");
+  const std::string rel = t.string("file", "");
+  const toml::node* rn = t.node("random");
+  t.finish();  // the set's own keys before its rows
+  FractureSet set;
+  set.first = s.fractures.size();
+  if (hf) {
+    if (rel.empty()) t.fail("file", "is empty");
+    std::filesystem::path path(rel);
+    if (path.is_relative()) path = std::filesystem::path(s.file).parent_path() / path;
+    set.source = path.string();
+    const std::vector<DfnRow> rows = read_dfn_csv(set.source);
+    if (rows.empty()) t.fail("file", set.source + " holds no fracture");
+    toml::table base = *tbl;
+    base.erase("file");
+    std::ostringstream kept;
+    kept.precision(17);
+    kept << "\n# hfdem-mesh " << name << ": " << rows.size() << " fractures from " << set.source;
+    for (const DfnRow& r : rows) {
+      toml::table row = base;
+      kept << "\n#   " << r.line << ": " << r.from.x << "," << r.from.y << "," << r.to.x << "," << r.to.y;
+      for (const auto& [k, v] : r.props) {
+        double x;
+        char* end = nullptr;
+        x = std::strtod(v.c_str(), &end);
+        if (k != "flow" && k != "intersection" && end && *end == 0) row.insert_or_assign(k, x);
+        else row.insert_or_assign(k, v);
+        kept << "," << k << "=" << v;
+      }
+      const std::string at = set.source + ":" + std::to_string(r.line);
+      Table rt(&row, "", at);
+      FractureSpec f = def;
+      f.from = r.from;
+      f.to = r.to;
+      if (std::hypot(f.to.x - f.from.x, f.to.y - f.from.y) <= 1e-12 * s.extent())
+        throw Error(at + ": zero-length fracture (x0,y0 == x1,y1)");
+      read_fracture_properties(rt, f, s.params);
+      s.fractures.push_back(f);
+    }
+    s.text += kept.str();  // the model keeps the network it was meshed from
+  } else {
+    if (!rn->is_table()) t.fail("random", "expected a table: random = { seed = 1, count = 20, length = 0.1 }");
+    Table rt(rn->as_table(), name + ".random", s.file);
+    const RandomDfn r = read_random_dfn(rt, s);
+    set.random = true;
+    set.segments = generate_dfn(r, s.file + ": " + name + ".random");
+    for (const auto& [a, b] : set.segments) {
+      FractureSpec f = def;
+      f.from = a;
+      f.to = b;
+      s.fractures.push_back(f);
+    }
+  }
+  set.count = s.fractures.size() - set.first;
+  s.fracture_sets.push_back(std::move(set));
+}
+
 }  // namespace
 
 namespace {
@@ -410,23 +556,12 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     f.to = t.point("to");
     if (std::hypot(f.to.x - f.from.x, f.to.y - f.from.y) <= 1e-12 * s.extent())
       t.fail("to", "zero-length fracture (from == to)");
-    const std::string flow = t.string("flow", "conductive");
-    if (flow == "impervious") f.flow = FractureFlow::Impervious;
-    else if (flow == "conductive") f.flow = FractureFlow::Conductive;
-    else t.fail("flow", "must be \"impervious\" or \"conductive\" (got \"" + flow + "\")");
-    f.aperture = t.positive("aperture", f.aperture);
-    f.permeability = t.positive("permeability", -1);
-    f.normal_permeability = t.positive("normal_permeability", -1);
-    f.exchange_coefficient = t.non_negative("exchange_coefficient", -1);
-    f.friction_angle = t.in_range("friction_angle", p.friction_angle, 0, 90, false, true);
-    if (t.has("normal_permeability") && t.has("exchange_coefficient"))
-      t.fail("exchange_coefficient", "give normal_permeability or exchange_coefficient, not both");
-    const std::string rule = t.string("intersection", "harmonic");
-    if (rule == "open") f.open_crossing = true;
-    else if (rule != "harmonic") t.fail("intersection", "must be \"harmonic\" or \"open\" (got \"" + rule + "\")");
+    read_fracture_properties(t, f, p);
     t.finish();
     s.fractures.push_back(f);
   }
+  const auto fs = table_array(root, "fracture_set");
+  for (std::size_t i = 0; i < fs.size(); ++i) read_fracture_set(fs[i], static_cast<int>(i), s);
   const auto fp = table_array(root, "fracture_path");
   for (std::size_t i = 0; i < fp.size(); ++i) {
     Table t(fp[i], "fracture_path[" + std::to_string(i) + "]", file);

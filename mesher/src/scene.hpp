@@ -2,6 +2,7 @@
 #pragma once
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model.hpp"
@@ -19,6 +20,14 @@ struct FractureSpec {
   double permeability = -1, normal_permeability = -1, exchange_coefficient = -1;  // -1 = unset
   double friction_angle = -1;  // -1 = rock's
   bool open_crossing = false;  // intersection = "open": joins the branches of other open fractures at one node
+};
+
+/// A [[fracture_set]]: its fractures are s.fractures[first, first + count).
+struct FractureSet {
+  std::string source;  // the DFN file read (resolved path); empty for a random set
+  bool random = false;
+  std::size_t first = 0, count = 0;
+  std::vector<std::pair<Point, Point>> segments;  // random: the realisation, as sampled
 };
 
 struct PathSpec {
@@ -51,7 +60,8 @@ struct Scene {
   double mesh_size = 0, fracture_size = 0;
   double max_triangles = 1e7;  // mesh.max_triangles: larger meshes are refused before meshing
   Params params;
-  std::vector<FractureSpec> fractures;
+  std::vector<FractureSpec> fractures;  // [[fracture]] entries, then each [[fracture_set]]'s in order
+  std::vector<FractureSet> fracture_sets;
   std::vector<PathSpec> paths;
   std::vector<BoundarySpec> boundaries;
   std::vector<InjectionSpec> injections;
