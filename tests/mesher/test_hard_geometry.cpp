@@ -100,3 +100,36 @@ TEST(HardGeometry, EightFracturesThroughOnePointMakeOneJunction) {
   }
   EXPECT_EQ(centre, 16);
 }
+
+// Random networks: near misses, tiny angles and ends on other fractures come by chance. Every seed meshes
+// into a valid model whose fracture length is the sampled length clipped to the domain.
+TEST(HardGeometry, RandomNetworksMeshForEverySeed) {
+  for (int seed = 1; seed <= 6; ++seed) {
+    const std::string set = "[[fracture_set]]\nrandom = { seed = " + std::to_string(seed) +
+                            ", count = 80, length_distribution = \"power-law\", length_min = 0.2, length_max = 1.5,"
+                            " length_exponent = 2.0, orientation = 20, orientation_kappa = 1 }\n";
+    Built b;
+    ASSERT_NO_THROW(b = build(set, 0.1)) << "seed " << seed;
+    EXPECT_NO_THROW(validate_model(b.m, "random")) << "seed " << seed;
+    EXPECT_GT(b.m.n_junctions(), 0) << "seed " << seed;
+    const Scene s = parse_scene("[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.1\n"
+                                "[physics]\npore_flow = true\nfracture_flow = true\n" + set, "hard.toml");
+    double clipped = 0;  // sampled length inside the 2 x 2 box (Liang–Barsky)
+    for (const auto& f : s.fractures) {
+      double t0 = 0, t1 = 1;
+      const double dx = f.to.x - f.from.x, dy = f.to.y - f.from.y;
+      const double p[4] = {-dx, dx, -dy, dy}, q[4] = {f.from.x, 2 - f.from.x, f.from.y, 2 - f.from.y};
+      for (int k = 0; k < 4; ++k) {
+        if (p[k] == 0) continue;
+        const double r = q[k] / p[k];
+        if (p[k] < 0) t0 = std::fmax(t0, r);
+        else t1 = std::fmin(t1, r);
+      }
+      if (t1 > t0) clipped += (t1 - t0) * std::hypot(dx, dy);
+    }
+    // Overlaps merge and pieces on the boundary drop: never more, and here within 5 % of the sampled.
+    const double meshed = total_length(b.m, -1);
+    EXPECT_LE(meshed, clipped * (1 + 1e-9)) << "seed " << seed;
+    EXPECT_GE(meshed, 0.95 * clipped) << "seed " << seed;
+  }
+}
