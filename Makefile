@@ -20,6 +20,8 @@ help:
 	@echo "make stability  the hard-physics stability suite (every scene; CI runs a subset) into build/stability/"
 	@echo "make accuracy error against wall time per case and knob -> docs/accuracy.md (QUICK=1: two cases, build/accuracy/)"
 	@echo "make install  PREFIX=P: the tools into P/bin, scripts into P/share/hfdem, docs into P/share/doc/hfdem"
+	@echo "make sweep    one run per row of PARAMS=table.csv from SCENE=scene.toml (Snakemake), summary in OUT= (docs/studies.md)"
+	@echo "make sweep-slurm  the same rows as Slurm jobs (snakemake --slurm); sweep-array: sbatch --array, no Snakemake"
 	@echo "make clean    remove build/ and case outputs"
 
 deps:
@@ -95,6 +97,29 @@ demo: deps-render
 
 cases: build
 	@set -e; for d in cases/*/; do [ -f $$d/Makefile ] && $(MAKE) -C $$d all; done
+
+# Parameter sweeps (docs/studies.md): one run per row of PARAMS (a CSV of scene keys) from SCENE, with
+# Snakemake, into OUT/rows/ID/; OUT/summary.csv and summary.png. STUDY=DIR: DIR/params.csv, DIR/scene.toml.
+# MEASURES=study.toml (default: beside PARAMS), BACKEND, THREADS (per row), JOBS; Slurm: RUNTIME (min),
+# SIGNAL (s before the limit), RETRIES, PARTITION, ACCOUNT. SKIP_BUILD=1: the tools are built already.
+STUDY ?= studies/fracture-block
+PARAMS ?= $(STUDY)/params.csv
+SCENE ?= $(STUDY)/scene.toml
+SWEEP_NAME ?= $(notdir $(patsubst %/,%,$(dir $(abspath $(PARAMS)))))
+OUT ?= $(BUILD)/sweep/$(SWEEP_NAME)
+SWEEP_ARGS = --params $(PARAMS) --scene $(SCENE) --out $(OUT) --bin $(BUILD)/bin $(if $(MEASURES),--study $(MEASURES)) \
+  $(if $(BACKEND),--backend $(BACKEND)) $(if $(THREADS),--threads $(THREADS)) $(if $(JOBS),--jobs $(JOBS))
+SWEEP_SLURM_ARGS = $(if $(RUNTIME),--runtime $(RUNTIME)) $(if $(SIGNAL),--signal-s $(SIGNAL)) \
+  $(if $(PARTITION),--partition $(PARTITION)) $(if $(ACCOUNT),--account $(ACCOUNT))
+.PHONY: sweep sweep-slurm sweep-array sweep-gather
+sweep: $(if $(SKIP_BUILD),,build)
+	/usr/bin/python3 studies/sweep.py run $(SWEEP_ARGS)
+sweep-slurm: $(if $(SKIP_BUILD),,build)
+	/usr/bin/python3 studies/sweep.py run --slurm $(SWEEP_ARGS) $(SWEEP_SLURM_ARGS) $(if $(RETRIES),--retries $(RETRIES))
+sweep-array: $(if $(SKIP_BUILD),,build)
+	/usr/bin/python3 studies/sweep.py array $(SWEEP_ARGS) $(SWEEP_SLURM_ARGS) $(if $(WAIT),--wait)
+sweep-gather:
+	/usr/bin/python3 studies/sweep.py gather --out $(OUT)
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp' '*.cu')
