@@ -100,7 +100,7 @@ cases: build
 
 # Parameter sweeps (docs/studies.md): one run per row of PARAMS (a CSV of scene keys) from SCENE, with
 # Snakemake, into OUT/rows/ID/; OUT/summary.csv and summary.png. STUDY=DIR: DIR/params.csv, DIR/scene.toml.
-# MEASURES=study.toml (default: beside PARAMS), BACKEND, THREADS (per row), JOBS; Slurm: RUNTIME (min),
+# MEASURES=study.toml (default: beside PARAMS), BACKEND, THREADS (per row), SWEEP_JOBS (rows at once); Slurm: RUNTIME (min),
 # SIGNAL (s before the limit), RETRIES, PARTITION, ACCOUNT. SKIP_BUILD=1: the tools are built already.
 STUDY ?= studies/fracture-block
 PARAMS ?= $(STUDY)/params.csv
@@ -108,7 +108,7 @@ SCENE ?= $(STUDY)/scene.toml
 SWEEP_NAME ?= $(notdir $(patsubst %/,%,$(dir $(abspath $(PARAMS)))))
 OUT ?= $(BUILD)/sweep/$(SWEEP_NAME)
 SWEEP_ARGS = --params $(PARAMS) --scene $(SCENE) --out $(OUT) --bin $(BUILD)/bin $(if $(MEASURES),--study $(MEASURES)) \
-  $(if $(BACKEND),--backend $(BACKEND)) $(if $(THREADS),--threads $(THREADS)) $(if $(JOBS),--jobs $(JOBS))
+  $(if $(BACKEND),--backend $(BACKEND)) $(if $(THREADS),--threads $(THREADS)) $(if $(SWEEP_JOBS),--jobs $(SWEEP_JOBS))
 SWEEP_SLURM_ARGS = $(if $(RUNTIME),--runtime $(RUNTIME)) $(if $(SIGNAL),--signal-s $(SIGNAL)) \
   $(if $(PARTITION),--partition $(PARTITION)) $(if $(ACCOUNT),--account $(ACCOUNT))
 .PHONY: sweep sweep-slurm sweep-array sweep-gather

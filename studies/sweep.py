@@ -282,10 +282,10 @@ def step_mesh(out, conf, rid):
     if params is None:
         raise SweepError(f"{d}/params.json: missing (run `sweep.py prepare` first)")
     # A new model invalidates everything after it, a half-run solve included.
+    # (A half-run solve in rows/ID/solve/ stays: step_solve continues it only if it ran these inputs.)
     for f in ("failed.json", "results.h5", "row.json", "solve.json"):
         if os.path.exists(os.path.join(d, f)):
             os.remove(os.path.join(d, f))
-    shutil.rmtree(os.path.join(d, "solve"), ignore_errors=True)
     argv = [os.path.join(conf["bin"], "hfdem-mesh"), os.path.join(out, "scene.toml"),
             "-o", os.path.join(d, "model.h5"), "--quiet"]
     for k, v in params.items():
@@ -347,6 +347,17 @@ def step_solve(out, conf, rid):
     if conf.get("threads"):
         common += ["--threads", str(conf["threads"])]
     restart = None
+    inputs = ""
+    for f in (os.path.join(d, "params.json"), os.path.join(out, "scene.toml")):
+        with open(f) as fh:
+            inputs += fh.read()
+    stamp = os.path.join(sd, "inputs.txt")
+    same = os.path.exists(stamp) and open(stamp).read() == inputs
+    if not same:  # a half-run solve of other parameters (or none): start afresh
+        shutil.rmtree(sd, ignore_errors=True)
+        os.makedirs(sd)
+        write_atomic(stamp, inputs)
+        rec = {"attempts": 0, "wall_s": 0.0}
     if os.path.exists(part) and h5_summary(part).get("status") == "interrupted":
         restart = part
     elif os.path.exists(part + ".tmp"):
@@ -361,11 +372,12 @@ def step_solve(out, conf, rid):
     # Under Slurm the solver is its own job step, so that a time limit reaches it as SIGTERM
     # signal_s seconds before the end: it finalizes its outputs and the next attempt restarts.
     if os.environ.get("SLURM_JOB_ID") and shutil.which("srun") and conf.get("signal_s", 0) > 0:
-        srun = ["srun", "-n1", f"--signal=TERM@{conf['signal_s']}", "--kill-on-bad-exit=0"]
+        srun = ["srun", "-n1", f"--signal=TERM@{conf['signal_s']}", "--kill-on-bad-exit=0",
+                f"--job-name=hfdem-solve-{rid}"]
         if os.environ.get("SLURM_STEP_ID") not in (None, "", "4294967294", "4294967290"):
             srun.append("--overlap")  # already inside a step (Snakemake's job step): share its CPUs
         argv = srun + argv
-    rc, text, wall = run_tool(argv, os.path.join(d, "solve.log"))
+    rc, text, wall = run_watched(argv, os.path.join(d, "solve.log"), conf.get("signal_s", 0))
     rec["attempts"] += 1
     rec["wall_s"] += wall
     rec.setdefault("restarts", 0)
@@ -387,6 +399,70 @@ def step_solve(out, conf, rid):
         "solver_wall_s": summ.get("wall_total", "")})
     os.replace(part, os.path.join(d, "results.h5"))
     shutil.rmtree(sd, ignore_errors=True)
+
+
+def slurm_time_left():
+    """Seconds left to this Slurm job (squeue %L), None when unlimited or not in a job."""
+    job = os.environ.get("SLURM_JOB_ID")
+    if not job or not shutil.which("squeue"):
+        return None
+    try:
+        left = subprocess.run(["squeue", "-h", "-j", job, "-o", "%L"], capture_output=True, text=True,
+                              timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    m = re.match(r"^(?:(\d+)-)?(?:(\d+):)?(\d+):(\d+)$", left)
+    if not m:
+        return None
+    d, h, mi, se = (int(x) if x else 0 for x in m.groups())
+    return ((d * 24 + h) * 60 + mi) * 60 + se
+
+
+def run_watched(argv, log, signal_s):
+    """run_tool for the solver: SIGTERM to it signal_s seconds before the Slurm job's time limit (at
+    half the time left when that is shorter), and any SIGTERM this process gets (scancel, sbatch
+    --signal) passed on, so that it stops at its next step with its outputs finalized (exit 130)."""
+    import signal
+    import threading
+    t0 = time.monotonic()
+    with open(log, "a") as f:
+        f.write("$ " + shlex.join(argv) + "\n")
+        f.flush()
+        p = subprocess.Popen(argv, stdout=f, stderr=subprocess.STDOUT)
+    def stop(*_):
+        if p.poll() is not None:
+            return
+        if argv[0] == "srun":
+            # srun cancels its step on SIGTERM; scancel -s only signals the step's tasks
+            name = next(a for a in argv if a.startswith("--job-name=")).split("=", 1)[1]
+            job = os.environ["SLURM_JOB_ID"]
+            steps = subprocess.run(["squeue", "-h", "-s", "-j", job, "-o", "%i %j"], capture_output=True,
+                                   text=True).stdout.split("\n")
+            ids = [l.split()[0] for l in steps if l.split()[1:] == [name]]
+            if ids:
+                subprocess.run(["scancel", "-s", "TERM", ids[0]])
+                return
+        p.send_signal(signal.SIGTERM)
+
+    prev = signal.signal(signal.SIGTERM, stop)
+    timer = None
+    left = slurm_time_left() if signal_s > 0 else None
+    if left is not None:
+        at = max(left - signal_s, left / 2)
+        sys.stderr.write(f"sweep: {left} s left to job {os.environ['SLURM_JOB_ID']}: SIGTERM to the solver "
+                         f"in {at:.0f} s\n")
+        timer = threading.Timer(at, stop)
+        timer.daemon = True
+        timer.start()
+    rc = p.wait()
+    if timer:
+        timer.cancel()
+    signal.signal(signal.SIGTERM, prev)
+    wall = time.monotonic() - t0
+    with open(log) as f:
+        text = f.read().split("$ " + shlex.join(argv) + "\n")[-1]
+    sys.stderr.write(text)
+    return rc, text, wall
 
 
 def reduce_values(vals, how):
