@@ -176,3 +176,60 @@ TEST(Backends, CpuMechanicsBreaksJointsInTheCudaComparisonModel) {
   EXPECT_GT(broken, 0);
   EXPECT_EQ(preexisting, 24);
 }
+
+// Parity on model files made by hfdem-mesh (junctions, growth, every module): HFDEM_PARITY_MODELS lists
+// them (comma-separated), HFDEM_PARITY_STEPS caps the steps (default 2000). Every field of the last output
+// must agree to 1e-9 of its largest magnitude. Skips without a GPU or without models.
+TEST(Backends, CudaMatchesCpuOnModelFiles) {
+  if (!cuda_available()) GTEST_SKIP() << "no CUDA device (or built without CUDA)";
+  const char* list = std::getenv("HFDEM_PARITY_MODELS");
+  if (!list || !*list) GTEST_SKIP() << "HFDEM_PARITY_MODELS is not set";
+  const char* steps = std::getenv("HFDEM_PARITY_STEPS");
+  std::string all = list;
+  for (std::size_t start = 0; start < all.size();) {
+    std::size_t end = all.find(',', start);
+    if (end == std::string::npos) end = all.size();
+    const std::string path = all.substr(start, end - start);
+    start = end + 1;
+    const Model m = read_model_file(path);
+    const std::string dir = test::temp_dir();
+    RunOptions o;
+    o.model_path = path;
+    o.quiet = true;
+    o.steady_route = "explicit";
+    o.max_steps = steps ? std::atoll(steps) : 2000;
+    o.results_path = dir + "/cpu.h5";
+    const RunReport rc = run_cpu(m, o);
+    o.results_path = dir + "/cuda.h5";
+    const RunReport rg = run_cuda(m, o);
+    EXPECT_EQ(rc.steps, rg.steps) << path;
+    h5::Handle f = h5::open_read(dir + "/cpu.h5");
+    h5::Handle s = h5::open_group(f.id(), schema::kSeries, path);
+    char g[32];
+    std::snprintf(g, sizeof g, "%06lld", h5::get_int(s.id(), "count", path) - 1);
+    h5::Handle grp = h5::open_group(s.id(), g, path);
+    double worst = 0;
+    std::string worst_field;
+    for (const char* name : {schema::kPorePressure, schema::kFracturePressure, schema::kAperture, schema::kFractureFluid,
+                             schema::kDisplacementX, schema::kDisplacementY, schema::kVelocityX, schema::kVelocityY,
+                             schema::kStressXX, schema::kStressYY, schema::kStressXY, schema::kDamage,
+                             schema::kBreakTime, schema::kJointWork, schema::kBoundaryForce}) {
+      if (!h5::exists(grp.id(), name)) continue;
+      const auto a = last_field(dir + "/cpu.h5", name), b = last_field(dir + "/cuda.h5", name);
+      ASSERT_EQ(a.size(), b.size()) << path << " " << name;
+      double d = 0, scale = 0;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        if (std::isnan(a[k]) && std::isnan(b[k])) continue;
+        d = std::fmax(d, std::fabs(a[k] - b[k]));
+        scale = std::fmax(scale, std::fabs(a[k]));
+      }
+      const double rel = scale > 0 ? d / scale : d;
+      std::printf("  %s %s: max diff / max |cpu| = %.3e\n", path.c_str(), name, rel);
+      if (rel > worst) worst = rel, worst_field = name;
+    }
+    std::printf("CUDA vs CPU on %s (%s): %d triangles, %d fracture nodes, %d junctions, %lld steps: worst %.3e (%s)\n",
+                path.c_str(), cuda_device_name(), m.n_triangles(), m.n_fnodes(), m.n_rule_junctions(), rc.steps, worst,
+                worst_field.c_str());
+    EXPECT_LT(worst, 1e-9) << path << ": " << worst_field;
+  }
+}
