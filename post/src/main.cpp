@@ -1,5 +1,5 @@
-// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures, quasi-static), ParaView series (vtk) and a
-// summary (info).
+// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures, quasi-static), ParaView series (vtk), the
+// XDMF companion (xdmf) and a summary (info).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +16,7 @@
 #include "results.hpp"
 #include "schema.hpp"
 #include "vtk_series.hpp"
+#include "xdmf.hpp"
 
 using namespace hfdem;
 using namespace hfdem::post;
@@ -30,6 +31,8 @@ const char* kUsage =
     "                                      broken_length,wing_a,wing_b,max_aperture (hydraulic fracture\n"
     "                                      per output)\n"
     "  vtk   -o DIR                                      -> DIR/results.pvd + one .vtu per output\n"
+    "  xdmf  [-o FILE.xdmf]             -> XDMF over the results' datasets for ParaView/VisIt (default:\n"
+    "                                      RESULTS.xdmf beside RESULTS.h5)\n"
     "  quasi-static [-o FILE]           -> time,mass_damping,omega1,unbalanced_force_ratio,\n"
     "                                      kinetic_energy_ratio (quasi-static mechanics, per output)\n"
     "  info                                              -> what the file holds\n"
@@ -140,6 +143,15 @@ int cmd_vtk(const Args& a) {
   return 0;
 }
 
+/// The XDMF companion: light XML naming the results' datasets (model/src/xdmf.hpp).
+int cmd_xdmf(const Args& a) {
+  open_results(a.file);  // kind, version, model and series checked with post's messages
+  const std::string out = a.get("-o", xdmf::default_path(a.file));
+  const int n = xdmf::write_companion(a.file, out);
+  std::fprintf(stderr, "hfdem-post: wrote %s (%d outputs)\n", out.c_str(), n);
+  return 0;
+}
+
 int cmd_loads(const Args& a) {
   const Results r = open_results(a.file);
   std::ostringstream o;
@@ -244,10 +256,11 @@ int main(int argc, char** argv) {
         {"loads", {"-o"}},
         {"fractures", {"-o"}},
         {"vtk", {"-o"}},
+        {"xdmf", {"-o"}},
         {"quasi-static", {"-o"}},
         {"info", {}}};
     auto it = allowed.find(a.sub);
-    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, vtk, quasi-static, info)");
+    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, vtk, xdmf, quasi-static, info)");
     for (int i = 2; i < argc; ++i) {
       const std::string s = argv[i];
       if (!s.empty() && s[0] == '-') {
@@ -267,6 +280,7 @@ int main(int argc, char** argv) {
     if (a.sub == "loads") return cmd_loads(a);
     if (a.sub == "fractures") return cmd_fractures(a);
     if (a.sub == "vtk") return cmd_vtk(a);
+    if (a.sub == "xdmf") return cmd_xdmf(a);
     if (a.sub == "quasi-static") return cmd_quasi_static(a);
     return cmd_info(a);
   } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 #include "h5file.hpp"
 #include "schema.hpp"
 #include "simulation.hpp"
+#include "xdmf.hpp"
 
 namespace hfdem {
 
@@ -103,6 +104,12 @@ void ResultsWriter::finish(const std::map<std::string, double>& numbers,
     for (const auto& [k, v] : numbers) h5::set_attr(s.id(), k, v);
     for (const auto& [k, v] : text) h5::set_attr(s.id(), k, v);
   }
+  try {  // the XDMF companion's static datasets, from the model copy
+    h5::Handle mg = h5::open_group(impl_->file.id(), schema::kResultsModel, impl_->tmp);
+    xdmf::write_geometry(impl_->file.id(), read_model(mg.id(), impl_->tmp + ": /model"));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hfdem-solve: warning: %s: no /%s group (%s)\n", impl_->path.c_str(), xdmf::kGroup, e.what());
+  }
   impl_->series.close();
   impl_->file.close();
   std::error_code ec;
@@ -112,6 +119,11 @@ void ResultsWriter::finish(const std::map<std::string, double>& numbers,
     throw Error(impl_->path + ": cannot write results (" + ec.message() + ")");
   }
   impl_->done = true;
+  try {  // RESULTS.xdmf beside the results; the results stand without it
+    xdmf::write_companion(impl_->path, xdmf::default_path(impl_->path));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hfdem-solve: warning: %s\n", e.what());
+  }
 }
 
 Model read_restart(const std::string& path, RunOptions& o) {
