@@ -1,7 +1,9 @@
 // XDMF companion of a results file (layout: docs/formats.md, "XDMF companion").
 #include "xdmf.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -125,7 +127,7 @@ struct Mesh {
 void write_text(const std::string& out, const std::string& text) {
   const std::string tmp = out + ".tmp";
   FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw Error(out + ": cannot write");
+  if (!f) throw Error(out + ": cannot write (" + std::strerror(errno) + ")");
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   if (std::fclose(f) != 0 || !ok) {
     std::remove(tmp.c_str());
@@ -169,9 +171,10 @@ void write_geometry(long long loc_ll, const Model& m) {
   if (h5::exists(loc, kGroup) && H5Ldelete(loc, kGroup, H5P_DEFAULT) < 0)
     throw Error(std::string("cannot replace group ") + kGroup);
   h5::Handle g = h5::create_group(loc, kGroup);
-  write_xy(g.id(), "pore_xy", m, m.pore_vertex);
+  if (m.params.physics.pore_flow) write_xy(g.id(), "pore_xy", m, m.pore_vertex);
+  if (m.n_fnodes() > 0) write_xy(g.id(), "fracture_node_xy", m, m.fnode_vertex);
+  if (!m.params.physics.mechanics) return;
   write_xy(g.id(), "corner_xy", m, m.tri_vertex);
-  write_xy(g.id(), "fracture_node_xy", m, m.fnode_vertex);
   std::vector<std::int32_t> id(m.tri_vertex.size());
   for (std::size_t i = 0; i < id.size(); ++i) id[i] = static_cast<std::int32_t>(i);
   h5::write(g.id(), "corner_id", id);
@@ -229,8 +232,16 @@ int write_companion(const std::string& results, const std::string& out) {
     const std::vector<hsize_t> d = shape(r, g + "/" + ds);
     return !d.empty() && static_cast<long long>(d[0]) == n && (cols == 0 ? d.size() == 1 : d.size() == 2 && d[1] == cols);
   };
-  const bool own = fits("pore_xy", np, 2) && fits("corner_xy", 3 * ne, 2) && fits("fracture_node_xy", nc, 2) &&
-                   fits("corner_id", 3 * ne, 0) && fits("joint_corner", 2 * nj, 0);
+  const auto used = [&](Loc a, Loc b) {  // a field at a or b in some output
+    for (const Output& o : outs)
+      for (const Field* f : o.fields)
+        if (f->loc == a || f->loc == b) return true;
+    return false;
+  };
+  const bool own = (!used(Loc::Pore, Loc::Pore) || fits("pore_xy", np, 2)) &&
+                   (!used(Loc::FNode, Loc::FSeg) || fits("fracture_node_xy", nc, 2)) &&
+                   (!used(Loc::Corner, Loc::Triangle) || (fits("corner_xy", 3 * ne, 2) && fits("corner_id", 3 * ne, 0))) &&
+                   (!used(Loc::Joint, Loc::Joint) || (fits("corner_xy", 3 * ne, 2) && fits("joint_corner", 2 * nj, 0)));
   std::string geo_file = results;
   if (!own) {
     geo_file = sidecar_path(out);
