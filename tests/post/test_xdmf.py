@@ -207,15 +207,21 @@ def check(xdmf, results, meshes):
     geo_files = {fn for fn, f in files.items() if "xdmf" in f}
     need(len(geo_files) == 1, f"static datasets in {sorted(geo_files)}")
     x = files[geo_files.pop()]["xdmf"]
+    needs = {"pore": {"pore_xy"}, "fractures": {"fracture_node_xy"}, "solid": {"corner_xy", "corner_id"},
+             "joints": {"corner_xy", "joint_corner"}}
+    want = set().union(*(needs[n] for n in meshes))
+    need(set(x) == want, f"/xdmf holds {sorted(x)}, the meshes need {sorted(want)}")
     vx, vy = m["vertices/x"][()], m["vertices/y"][()]
     for ds, vertex in (("pore_xy", "pore_nodes/vertex"), ("corner_xy", "triangles/vertex"),
                        ("fracture_node_xy", "fracture_nodes/vertex")):
         v = m[vertex][()]
-        need(np.array_equal(x[ds][()], np.stack([vx[v], vy[v]], 1)), f"xdmf/{ds} != vertices[{vertex}]")
-    need(np.array_equal(x["corner_id"][()], np.arange(m["triangles/vertex"].shape[0])), "xdmf/corner_id")
-    jt, je = m["joints/triangle"][()][0::2], m["joints/edge"][()][0::2].astype(np.int64)
-    jc = np.stack([3 * jt + je, 3 * jt + (je + 1) % 3], 1).ravel()
-    need(np.array_equal(x["joint_corner"][()], jc), "xdmf/joint_corner")
+        need(ds not in x or np.array_equal(x[ds][()], np.stack([vx[v], vy[v]], 1)), f"xdmf/{ds} != vertices[{vertex}]")
+    if "corner_id" in x:
+        need(np.array_equal(x["corner_id"][()], np.arange(m["triangles/vertex"].shape[0])), "xdmf/corner_id")
+    if "joint_corner" in x:
+        jt, je = m["joints/triangle"][()][0::2], m["joints/edge"][()][0::2].astype(np.int64)
+        jc = np.stack([3 * jt + je, 3 * jt + (je + 1) % 3], 1).ravel()
+        need(np.array_equal(x["joint_corner"][()], jc), "xdmf/joint_corner")
     return sorted(files)
 
 
