@@ -230,7 +230,8 @@ int write_companion(const std::string& results, const std::string& out) {
   const std::string g = std::string("/") + kGroup;
   const auto fits = [&](const char* ds, long long n, hsize_t cols) {
     const std::vector<hsize_t> d = shape(r, g + "/" + ds);
-    return !d.empty() && static_cast<long long>(d[0]) == n && (cols == 0 ? d.size() == 1 : d.size() == 2 && d[1] == cols);
+    if (d.empty() || static_cast<long long>(d[0]) != n) return false;
+    return cols == 0 ? d.size() == 1 : d.size() == 2 && d[1] == cols;
   };
   const auto used = [&](Loc a, Loc b) {  // a field at a or b in some output
     for (const Output& o : outs)
@@ -238,10 +239,11 @@ int write_companion(const std::string& results, const std::string& out) {
         if (f->loc == a || f->loc == b) return true;
     return false;
   };
+  const bool corners = fits("corner_xy", 3 * ne, 2);
   const bool own = (!used(Loc::Pore, Loc::Pore) || fits("pore_xy", np, 2)) &&
                    (!used(Loc::FNode, Loc::FSeg) || fits("fracture_node_xy", nc, 2)) &&
-                   (!used(Loc::Corner, Loc::Triangle) || (fits("corner_xy", 3 * ne, 2) && fits("corner_id", 3 * ne, 0))) &&
-                   (!used(Loc::Joint, Loc::Joint) || (fits("corner_xy", 3 * ne, 2) && fits("joint_corner", 2 * nj, 0)));
+                   (!used(Loc::Corner, Loc::Triangle) || (corners && fits("corner_id", 3 * ne, 0))) &&
+                   (!used(Loc::Joint, Loc::Joint) || (corners && fits("joint_corner", 2 * nj, 0)));
   std::string geo_file = results;
   if (!own) {
     geo_file = sidecar_path(out);

@@ -108,7 +108,8 @@ void ResultsWriter::finish(const std::map<std::string, double>& numbers,
     h5::Handle mg = h5::open_group(impl_->file.id(), schema::kResultsModel, impl_->tmp);
     xdmf::write_geometry(impl_->file.id(), read_model(mg.id(), impl_->tmp + ": /model"));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hfdem-solve: warning: %s: no /%s group (%s)\n", impl_->path.c_str(), xdmf::kGroup, e.what());
+    std::fprintf(stderr, "hfdem-solve: warning: %s: no /%s group (%s)\n", impl_->path.c_str(), xdmf::kGroup,
+                 e.what());
   }
   impl_->series.close();
   impl_->file.close();
