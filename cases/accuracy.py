@@ -14,6 +14,7 @@ import datetime
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import time
@@ -89,9 +90,45 @@ def run_one(case, sw, sets, size, out_dir, a, extra=(), need_error=True, threads
     return m, wall
 
 
+def plan(case, sw, quick):
+    """The runs of a case's sweep: (knob name, value, scene sets, size, threads, shipped?, tag)."""
+    size_key = sw.get("size_key", "mesh.size")
+    for k in sw["knob"]:
+        for v in (k.get("quick", []) if quick else k["values"]):
+            keys = k["key"] if isinstance(k["key"], list) else [k["key"]]
+            # "threads" is the solver's, not a scene key; the size may travel in the runner's command.
+            sets = [] if keys == ["threads"] or (keys == [size_key] and sw.get("size_in_command")) else \
+                [(key, v) for key in keys]
+            size = v if k["key"] == size_key else default_size(sw)
+            name = knob_name(k)
+            shipped = v == k["default"]
+            tag = "default" if shipped else f"{name.replace('[', '').replace(']', '').replace(' ', '_')}={fmt(v)}"
+            yield name, v, sets if not shipped else [], size, v if keys == ["threads"] else None, shipped, tag
+
+
+def table_path(out, case, backend):
+    return os.path.join(out, f"{case}.csv" if backend == "cpu" else f"{case}-{backend}.csv")
+
+
+def write_table(path, rows):
+    keys = ["case", "knob", "value", "default", "error", "error_kind", "wall_s", "solve_s", "passed", "device"]
+    with open(path + ".tmp", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (("%.6g" % r[k]) if isinstance(r[k], float) else r[k]) for k in keys})
+    os.replace(path + ".tmp", path)
+
+
+def row(case, name, v, shipped, m, device):
+    return {"case": case, "knob": name, "value": fmt(v), "default": int(shipped), "error": m["error"],
+            "error_kind": m["error_kind"], "wall_s": m["wall_s"], "solve_s": m.get("solve_s", float("nan")),
+            "passed": int(bool(m.get("passed"))), "device": device}
+
+
 def sweep_case(case, a):
     sw = load_sweep(case)
-    out = os.path.join(a.out, case)
+    out = os.path.join(a.out, case if a.backend == "cpu" else f"{case}-{a.backend}")
     ref_extra = []
     if "reference_run" in sw:  # the error is against our own finest run
         rr = sw["reference_run"]
@@ -100,38 +137,103 @@ def sweep_case(case, a):
         run_one(case, sw, list(rr.get("set", {}).items()), rr.get("size", default_size(sw)), d, a, need_error=False)
         ref_extra = ["--reference-lines", d]
     rows, seen = [], {}
-    size_key = sw.get("size_key", "mesh.size")
-    for k in sw["knob"]:
-        values = k.get("quick", []) if a.quick else k["values"]
-        for v in values:
-            keys = k["key"] if isinstance(k["key"], list) else [k["key"]]
-            # "threads" is the solver's, not a scene key; the size may travel in the runner's command.
-            sets = [] if keys == ["threads"] or (keys == [size_key] and sw.get("size_in_command")) else \
-                [(key, v) for key in keys]
-            size = v if k["key"] == size_key else default_size(sw)
-            name = knob_name(k)
-            tag = (name, fmt(v)) if v != k["default"] else ("default", "")
-            if tag in seen:  # every knob's default is the same run
-                m, wall = seen[tag]
-            else:
-                d = os.path.join(out, f"{name.replace('[', '').replace(']', '').replace(' ', '_')}={fmt(v)}")
-                print(f"accuracy: {case}: {name} = {fmt(v)}", flush=True)
-                m, wall = run_one(case, sw, sets if v != k["default"] else [], size, d, a, ref_extra,
-                                  threads=v if keys == ["threads"] else None)
-                seen[tag] = (m, wall)
-            rows.append({"case": case, "knob": name, "value": fmt(v), "default": int(v == k["default"]),
-                         "error": m["error"], "error_kind": m["error_kind"], "wall_s": m["wall_s"],
-                         "solve_s": m.get("solve_s", float("nan")), "passed": int(bool(m.get("passed"))),
-                         "device": a.device})
-    path = os.path.join(a.out, f"{case}.csv")
-    keys = ["case", "knob", "value", "default", "error", "error_kind", "wall_s", "solve_s", "passed", "device"]
-    with open(path + ".tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (("%.6g" % r[k]) if isinstance(r[k], float) else r[k]) for k in keys})
-    os.replace(path + ".tmp", path)
+    for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
+        if tag not in seen:  # every knob's default is the same run
+            print(f"accuracy: {case}: {name} = {fmt(v)}", flush=True)
+            seen[tag] = run_one(case, sw, sets, size, os.path.join(out, tag), a, ref_extra, threads=threads)
+        rows.append(row(case, name, v, shipped, seen[tag][0], a.device))
+    write_table(table_path(a.out, case, a.backend), rows)
     return sw, rows
+
+
+def remote_key(case, tag):
+    """A file name of letters, digits, '.', '_' and '-' only."""
+    return re.sub(r"[^A-Za-z0-9._-]", "-", f"{case}.{tag}")
+
+
+def remote_cases(cases):
+    """Cases whose runner checks given results (sweep.toml `remote = true`): solvable on another machine."""
+    return [c for c in cases if load_sweep(c).get("remote")]
+
+
+def prepare_remote(cases, a, folder):
+    """Meshes every run of the remote cases into FOLDER and writes FOLDER/solve.sh, which solves them with
+    `--backend cuda` on a machine with a GPU but no Python ($OUT: where the results and times go)."""
+    os.makedirs(folder, exist_ok=True)
+    manifest, lines = {}, ["#!/usr/bin/env bash", "# Made by cases/accuracy.py --prepare: solve each model, "
+                           "time it (cases/accuracy.py --collect reads the times).",
+                           'cd "$(dirname "$0")"; OUT=${OUT:-out}; BIN=${BIN:-.}; W=$(mktemp -d); mkdir -p "$OUT"',
+                           'nvidia-smi -L | head -1 > "$OUT/device.txt"']
+    for case in remote_cases(cases):
+        sw = load_sweep(case)
+        scene = os.path.join(HERE, case, sw.get("scene", "scene.toml"))
+        for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
+            key = remote_key(case, tag)
+            if threads is not None or key in manifest:
+                continue
+            model = os.path.join(folder, f"{key}.h5")
+            cmd = [os.path.join(ROOT, "build", "bin", "hfdem-mesh"), scene, "-o", model, "--quiet"]
+            cmd += [x for k, val in sets for x in ("--set", f"{k}={fmt(val)}")]
+            t0 = time.perf_counter()
+            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            if r.returncode:
+                die(f"{case}: {name} = {fmt(v)}: hfdem-mesh failed: {r.stdout.strip()}")
+            manifest[key] = {"case": case, "tag": tag, "mesh_s": time.perf_counter() - t0}
+            lines += [f't0=$(date +%s%N); $BIN/hfdem-solve {key}.h5 -o "$W/{key}.h5" --backend ${{BACKEND:-cuda}} '
+                      f'--no-progress --fields aperture,damage,fracture_pressure >> "$OUT/solve.log" 2>&1; rc=$?; '
+                      f'mv "$W/{key}.h5" "$OUT/" 2>/dev/null',
+                      f'echo "{key} $rc $(( ($(date +%s%N) - t0) / 1000000 ))" | tee -a "$OUT/times.txt"']
+    if not manifest:
+        die("no remote case among " + ",".join(cases) + " (sweep.toml: remote = true)")
+    with open(os.path.join(folder, "manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=1)
+    with open(os.path.join(folder, "solve.sh"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.chmod(os.path.join(folder, "solve.sh"), 0o755)
+    print(f"accuracy: {len(manifest)} models and solve.sh in {folder}")
+
+
+def collect_remote(cases, a, folder, results):
+    """Checks the results of solve.sh (in RESULTS) with each case's runner; writes OUT/CASE-cuda.csv."""
+    with open(os.path.join(folder, "manifest.json")) as f:
+        manifest = json.load(f)
+    with open(os.path.join(results, "device.txt")) as f:
+        device = f.read().strip().split(" (UUID")[0] + " (cuda; mesh and post on this machine)"
+    times = {}
+    with open(os.path.join(results, "times.txt")) as f:
+        for line in f:
+            key, rc, ms = line.split()
+            times[key] = (int(rc), int(ms))
+    for case in remote_cases(cases):
+        sw = load_sweep(case)
+        rows, seen = [], {}
+        for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
+            key = remote_key(case, tag)
+            if threads is not None or key not in manifest:
+                continue
+            if key not in seen:
+                res = os.path.join(results, f"{key}.h5")
+                if key not in times:
+                    die(f"{key}: no time in {results}/times.txt (was it solved?)")
+                rc, ms = times[key]
+                if rc:
+                    die(f"{key}: the solve failed there (exit {rc}): see {results}/solve.log")
+                m, wall = run_one(case, sw, sets, size, os.path.join(a.out, f"{case}-cuda", tag), a,
+                                  ["--results", res], need_error=False)
+                m["solve_s"] = ms / 1000
+                m["wall_s"] = manifest[key]["mesh_s"] + ms / 1000 + wall  # mesh here + solve there + check here
+                seen[key] = m
+            rows.append(row(case, name, v, shipped, seen[key], device))
+        write_table(table_path(a.out, case, "cuda"), rows)
+        print(f"accuracy: {case}: {len(rows)} GPU rows -> {table_path(a.out, case, 'cuda')}")
+
+
+def is_gpu(r):
+    return "cuda" in r["device"].lower()
+
+
+def gpu(rows):
+    return any(is_gpu(r) for r in rows)
 
 
 def figure(case, sw, rows, png):
@@ -139,18 +241,20 @@ def figure(case, sw, rows, png):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for i, k in enumerate(sw["knob"]):
-        pts = [r for r in rows if r["knob"] == knob_name(k)]
-        if not pts:
-            continue
-        ax.loglog([r["wall_s"] for r in pts], [max(r["error"], 1e-12) for r in pts], "o-", color=f"C{i}",
-                  label=knob_name(k))
-        for r in pts:
-            ax.annotate(r["value"], (r["wall_s"], max(r["error"], 1e-12)), textcoords="offset points",
-                        xytext=(4, 3), fontsize=7, color=f"C{i}")
-    d = [r for r in rows if r["default"]]
-    if d:
-        ax.loglog([d[0]["wall_s"]], [max(d[0]["error"], 1e-12)], "k*", ms=14, label="as the case ships", zorder=5)
+    for on_gpu, style in ((False, "o-"), (True, "D--")):
+        for i, k in enumerate(sw["knob"]):
+            pts = [r for r in rows if r["knob"] == knob_name(k) and is_gpu(r) == on_gpu]
+            if not pts:
+                continue
+            ax.loglog([r["wall_s"] for r in pts], [max(r["error"], 1e-12) for r in pts], style, color=f"C{i}",
+                      label=knob_name(k) + (" (GPU)" if on_gpu else ""), mfc="none" if on_gpu else None)
+            for r in pts:
+                ax.annotate(r["value"], (r["wall_s"], max(r["error"], 1e-12)), textcoords="offset points",
+                            xytext=(4, 3), fontsize=7, color=f"C{i}")
+        d = [r for r in rows if r["default"] and is_gpu(r) == on_gpu]
+        if d:
+            ax.loglog([d[0]["wall_s"]], [max(d[0]["error"], 1e-12)], "k*", ms=14, zorder=5, mfc="none" if on_gpu else None,
+                      label="as the case ships" + (" (GPU)" if on_gpu else ""))
     peer = sw.get("peer")
     if peer:
         sys.path.insert(0, HERE)
@@ -174,6 +278,16 @@ def figure(case, sw, rows, png):
 
 
 def advice(sw, rows):
+    text = advice_on([r for r in rows if not is_gpu(r)])
+    g = [r for r in rows if is_gpu(r) and r["default"]]
+    c = [r for r in rows if not is_gpu(r) and r["default"]]
+    if g and c:
+        text += (f" On the GPU ({g[0]['device'].split(' (')[0]}) as shipped: {g[0]['error']:.3g} in {g[0]['wall_s']:.3g} s "
+                 f"({c[0]['wall_s'] / g[0]['wall_s']:.2g}× faster than the CPU row).")
+    return text
+
+
+def advice_on(rows):
     d = [r for r in rows if r["default"]]
     if not d:
         return ""
@@ -210,20 +324,25 @@ def page(results, a):
     data_dir = os.path.join(os.path.dirname(a.page), "accuracy")
     os.makedirs(data_dir, exist_ok=True)
     for case, (sw, rows) in results.items():
-        src = os.path.join(a.out, f"{case}.csv")
-        with open(src) as f, open(os.path.join(data_dir, f"{case}.csv.tmp"), "w") as g:
-            g.write(f.read())
-        os.replace(os.path.join(data_dir, f"{case}.csv.tmp"), os.path.join(data_dir, f"{case}.csv"))
+        for b in ("cpu", "cuda"):
+            src = table_path(a.out, case, b)
+            if os.path.exists(src):
+                dst = os.path.join(data_dir, os.path.basename(src))
+                with open(src) as f, open(dst + ".tmp", "w") as g:
+                    g.write(f.read())
+                os.replace(dst + ".tmp", dst)
         png = os.path.join(img_dir, f"accuracy-{case}.png")
         figure(case, sw, rows, png)
         lines += [f"## {case}", "", sw.get("about", "").strip(), "",
                   f"Error: {rows[0]['error_kind']} (reference: {sw['reference']}).", "",
                   f"![{case}](img/accuracy-{case}.png)", "",
-                  "| knob | value | error | wall time [s] | solve [s] | check |", "| --- | --- | --- | --- | --- | --- |"]
+                  "| knob | value | error | wall time [s] | solve [s] | check |" + (" device |" if gpu(rows) else ""),
+                  "| --- | --- | --- | --- | --- | --- |" + (" --- |" if gpu(rows) else "")]
         for r in rows:
             mark = " (as shipped)" if r["default"] else ""
             lines.append(f"| {r['knob']} | {r['value']}{mark} | {r['error']:.3g} | {r['wall_s']:.3g} | "
-                         f"{r['solve_s']:.3g} | {'pass' if r['passed'] else 'fails'} |")
+                         f"{r['solve_s']:.3g} | {'pass' if r['passed'] else 'fails'} |" +
+                         (f" {r['device']} |" if gpu(rows) else ""))
         lines += ["", advice(sw, rows), ""]
         notes = sw.get("notes", "").strip()
         if notes:
@@ -243,6 +362,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "accuracy"))
     ap.add_argument("--page", default="", help="default: docs/accuracy.md, or OUT/accuracy.md with --quick")
     ap.add_argument("--page-only", action="store_true", help="redraw the page from the tables under OUT, no runs")
+    ap.add_argument("--prepare", default="", help="mesh the remote cases' runs into DIR with a solve.sh for a GPU "
+                    "machine without Python")
+    ap.add_argument("--collect", default="", help="DIR of --prepare: check the results in --results-dir, write "
+                    "OUT/CASE-cuda.csv, redraw the page")
+    ap.add_argument("--results-dir", default="", help="with --collect: where solve.sh put its $OUT")
     a = ap.parse_args()
     a.out = os.path.abspath(a.out)
     a.page = os.path.abspath(a.page or (os.path.join(a.out, "accuracy.md") if a.quick else
@@ -257,14 +381,18 @@ def main():
     if not cases:
         die("no case with a sweep.toml" + (" and quick values" if a.quick else ""))
     os.makedirs(a.out, exist_ok=True)
-    for c in cases if not a.page_only else []:
+    if a.prepare:
+        return prepare_remote(cases, a, os.path.abspath(a.prepare))
+    if a.collect:
+        collect_remote(cases, a, os.path.abspath(a.collect), os.path.abspath(a.results_dir or a.collect))
+    for c in cases if not (a.page_only or a.collect) else []:
         sweep_case(c, a)
     # The page: every case with a sweep and a table under OUT (this run's and earlier runs' with --cases).
     results = {}
     for c in sorted(os.listdir(HERE)):
-        path = os.path.join(a.out, f"{c}.csv")
-        if os.path.exists(os.path.join(HERE, c, "sweep.toml")) and os.path.exists(path) and (not a.quick or c in cases):
-            results[c] = (load_sweep(c), read_rows(path))
+        paths = [p for p in (table_path(a.out, c, b) for b in ("cpu", "cuda")) if os.path.exists(p)]
+        if os.path.exists(os.path.join(HERE, c, "sweep.toml")) and paths and (not a.quick or c in cases):
+            results[c] = (load_sweep(c), [r for p in paths for r in read_rows(p)])
     page(results, a)
 
 
