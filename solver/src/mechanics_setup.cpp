@@ -94,9 +94,19 @@ void set_joints(const Model& m, MechanicsSetup& s) {
   for (idx i = 0; i < npath; ++i)
     s.materials.push_back({strength(m.path_tensile[i]), strength(m.path_cohesion[i]), tan_deg(m.path_friction[i]),
                            m.path_energy_I[i], m.path_energy_II[i]});
-  for (std::size_t f = 0; f < m.frac_friction.size(); ++f)
-    s.materials.push_back({0, 0, tan_deg(m.frac_friction[f]), 1, 1});
-  if (s.materials.size() > 127) throw Error("model: more than 126 fracture paths and fractures together");
+  // Pre-existing fractures differ only by their friction: one material per friction angle, so a DFN of
+  // many fractures needs few.
+  std::vector<std::int8_t> frac_material(m.frac_friction.size());
+  const std::size_t first_fracture = s.materials.size();
+  for (std::size_t f = 0; f < m.frac_friction.size(); ++f) {
+    const real mu = tan_deg(m.frac_friction[f]);
+    std::size_t k = first_fracture;
+    while (k < s.materials.size() && s.materials[k].tan_phi != mu) ++k;
+    if (k == s.materials.size()) s.materials.push_back({0, 0, mu, 1, 1});
+    if (s.materials.size() > 127)
+      throw Error("model: more than 126 joint materials (fracture paths and distinct fracture friction angles)");
+    frac_material[f] = static_cast<std::int8_t>(k);
+  }
 
   s.edge_joint.assign(3 * ne, -1);
   s.j_corner.resize(4 * nj);
@@ -117,7 +127,7 @@ void set_joints(const Model& m, MechanicsSetup& s) {
     const auto kind = static_cast<JointKind>(m.joint_kind[j]);
     if (kind == JointKind::Path) s.j_material[j] = static_cast<std::int8_t>(1 + m.joint_fracture[j]);
     if (kind == JointKind::Fracture) {
-      s.j_material[j] = static_cast<std::int8_t>(1 + npath + m.joint_fracture[j]);
+      s.j_material[j] = frac_material[m.joint_fracture[j]];
       s.j_damage[j] = 1;
       s.j_mode[j] = joints::kPreexisting;
       s.j_break_time[j] = 0;

@@ -802,3 +802,27 @@ TEST(MechanicsModule, MassScalingSlowsTheInertiaNotTheWeight) {
               test::summary_value(scaled, "kinetic_energy_ratio"));
   EXPECT_NEAR(top_s, top_r, 1e-3 * std::fabs(top_r));
 }
+
+TEST(MechanicsSetup, ADfnOfManyFracturesSharesOneMaterialPerFrictionAngle) {
+  // 300 random fractures in a mechanics scene: more than the 126 materials an int8 index holds, had
+  // each its own; they differ only by friction, so they share one per angle and the run starts.
+  const std::string scene =
+      "[domain]\nrectangle = [0.0, 0.0, 4.0, 4.0]\n[mesh]\nsize = 0.2\n[physics]\nmechanics = true\n"
+      "[rock]\nyoung_modulus = 10e9\npoisson_ratio = 0.2\n"
+      "[[fracture_set]]\nflow = \"impervious\"\nrandom = { seed = 5, count = 300, length = 0.3 }\n"
+      "[[fracture]]\nfrom = [0.1, 3.9]\nto = [3.9, 3.9]\nflow = \"impervious\"\nfriction_angle = 20.0\n"
+      "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nside = \"top\"\ntraction = [0.0, -1e6]\n"
+      "[time]\nend = 1.0\n";
+  const Model m = test::model_from_scene(scene);
+  ASSERT_EQ(m.frac_friction.size(), 301u);
+  const MechanicsSetup ms = make_mechanics_setup(m);
+  EXPECT_EQ(ms.materials.size(), 3u);  // rock, the set's (the rock's 30 degrees), the one at 20 degrees
+  for (idx j = 0; j < m.n_joints(); ++j)
+    if (m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Fracture)) {
+      const double want = m.frac_friction[m.joint_fracture[j]];
+      EXPECT_NEAR(std::atan(ms.materials[ms.j_material[j]].tan_phi) * 180 / M_PI, want, 1e-9) << "joint " << j;
+    }
+  RunOptions o = test::written_model(m, test::temp_dir());
+  o.max_steps = 20;
+  EXPECT_NO_THROW(run_cpu(m, o));
+}
