@@ -59,6 +59,7 @@ Pslg build_pslg(const Scene& s) {
   Pslg g;
   const double tol = kSnapRelative * s.extent();
   g.tolerance = tol;
+  g.refine = s.refine;
   std::vector<Input> in;
   const std::size_t nd = s.domain.size();
   for (std::size_t i = 0; i < nd; ++i) {

@@ -21,6 +21,7 @@ struct Pslg {
   std::vector<Edge> boundary;     // boundary pieces in counter-clockwise order
   std::vector<std::string> warnings;
   double tolerance = 0;           // snapping distance [m]
+  std::vector<RefineBox> refine;  // mesh.refine boxes
 };
 
 /// Relative snapping tolerance: points closer than this times the domain diagonal are merged.

@@ -33,6 +33,12 @@ double estimate_triangles(const Pslg& g, double size, double fracture_size) {
   const double per_area = 4 / std::sqrt(3.0);  // triangles per size^2 of area
   double n = per_area * 0.5 * std::fabs(area2) / (size * size);
   if (fracture_size < size) n += per_area * 10 * length / fracture_size;
+  for (const RefineBox& b : g.refine) {  // the box, and its band of kRefineGrading * size where the size ramps
+    if (b.size >= size) continue;
+    const double w = b.x1 - b.x0, h = b.y1 - b.y0, t = kRefineGrading * size;
+    n += per_area * (w * h * (1 / (b.size * b.size) - 1 / (size * size)) +
+                     (2 * (w + h) * t + M_PI * t * t) * (1 / (b.size * size) - 1 / (size * size)));
+  }
   return n;
 }
 
@@ -78,6 +84,18 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
   std::vector<int> dfn_points;
   for (std::size_t i = 0; i < g.points.size(); ++i)
     if (on_dfn[i] && pt[i] >= 0) dfn_points.push_back(pt[i]);
+  std::vector<double> fields;  // their minimum is the background size
+  for (const RefineBox& b : g.refine) {
+    const int f = gmsh::model::mesh::field::add("Box");
+    gmsh::model::mesh::field::setNumber(f, "VIn", b.size);
+    gmsh::model::mesh::field::setNumber(f, "VOut", size);
+    gmsh::model::mesh::field::setNumber(f, "XMin", b.x0);
+    gmsh::model::mesh::field::setNumber(f, "XMax", b.x1);
+    gmsh::model::mesh::field::setNumber(f, "YMin", b.y0);
+    gmsh::model::mesh::field::setNumber(f, "YMax", b.y1);
+    gmsh::model::mesh::field::setNumber(f, "Thickness", kRefineGrading * size);
+    fields.push_back(f);
+  }
   if (!dfn.empty() && fracture_size < size) {
     // Grade from fracture_size on the DFN to size at a few element lengths away.
     const int dist = gmsh::model::mesh::field::add("Distance");
@@ -90,7 +108,15 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
     gmsh::model::mesh::field::setNumber(th, "SizeMax", size);
     gmsh::model::mesh::field::setNumber(th, "DistMin", fracture_size);
     gmsh::model::mesh::field::setNumber(th, "DistMax", 4 * size);
-    gmsh::model::mesh::field::setAsBackgroundMesh(th);
+    fields.push_back(th);
+  }
+  if (!fields.empty()) {
+    int bg = static_cast<int>(fields[0]);
+    if (fields.size() > 1) {
+      bg = gmsh::model::mesh::field::add("Min");
+      gmsh::model::mesh::field::setNumbers(bg, "FieldsList", fields);
+    }
+    gmsh::model::mesh::field::setAsBackgroundMesh(bg);
     gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
   }
   gmsh::option::setNumber("Mesh.MeshSizeMax", size);

@@ -23,6 +23,8 @@ TriMesh mesh_pslg(const Pslg& g, double size, double fracture_size);
 /// target size, plus the graded band around fractures and paths (size fracture_size within fracture_size
 /// of them, growing to size at 4 size): about 10 L / fracture_size more per length L.
 double estimate_triangles(const Pslg& g, double size, double fracture_size);
+/// Around a mesh.refine box the size grows linearly to mesh.size over this many mesh.size.
+constexpr double kRefineGrading = 2;
 /// Peak memory of hfdem-mesh per triangle (gmsh, topology, model), measured (docs/robustness.md).
 constexpr double kMeshBytesPerTriangle = 1000;
 

@@ -455,6 +455,15 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     s.mesh_size = t.positive("size", 0);
     s.fracture_size = t.positive("fracture_size", s.mesh_size);
     s.max_triangles = t.positive("max_triangles", s.max_triangles);
+    const auto boxes = table_array(t, "refine");
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      Table r(boxes[i], "mesh.refine[" + std::to_string(i) + "]", file);
+      const auto b = r.numbers("box", 4);
+      if (!(b[2] > b[0] && b[3] > b[1])) r.fail("box", "must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+      if (!r.has("size")) r.fail("size", "is required");
+      s.refine.push_back({b[0], b[1], b[2], b[3], r.positive("size", 0)});
+      r.finish();
+    }
     t.finish();
   }
   {
@@ -535,6 +544,14 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
       p.intact_penalty = 0;
     }
     p.physics.contact = t.boolean("contact", true);
+    const std::string growth = t.string("growth", "paths");
+    if (growth != "paths" && growth != "anywhere")
+      t.fail("growth", "expected \"paths\" or \"anywhere\" (got \"" + growth + "\")");
+    s.growth_anywhere = growth == "anywhere";
+    if (s.growth_anywhere && !(p.physics.fracture_flow && p.physics.fracturing))
+      t.fail("growth", "\"anywhere\" is fluid-driven growth: it needs physics.fracture_flow and physics.fracturing");
+    s.growth_aperture = t.positive("growth_aperture", s.growth_aperture);
+    if (t.has("growth_aperture") && !s.growth_anywhere) t.fail("growth_aperture", "is for growth = \"anywhere\"");
     t.finish();
     if (root.has("mechanics") && !p.physics.mechanics) root.fail("mechanics", "needs physics.mechanics = true");
   }

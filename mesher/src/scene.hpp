@@ -13,6 +13,11 @@ struct Point {
   double x = 0, y = 0;
 };
 
+/// [[mesh.refine]]: a box meshed at its own size (grading to mesh.size outside).
+struct RefineBox {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0, size = 0;
+};
+
 struct FractureSpec {
   Point from, to;
   FractureFlow flow = FractureFlow::Conductive;
@@ -58,11 +63,16 @@ struct Scene {
   std::vector<Point> domain;  // counter-clockwise polygon
   bool is_rectangle = false;
   double mesh_size = 0, fracture_size = 0;
+  std::vector<RefineBox> refine;
   double max_triangles = 1e7;  // mesh.max_triangles: larger meshes are refused before meshing
   Params params;
   std::vector<FractureSpec> fractures;  // [[fracture]] entries, then each [[fracture_set]]'s in order
   std::vector<FractureSet> fracture_sets;
   std::vector<PathSpec> paths;
+  /// mechanics.growth = "anywhere": every rock joint may break into the fracture network; the model holds
+  /// them as one more fracture path with the rock's strengths (after the declared ones).
+  bool growth_anywhere = false;
+  double growth_aperture = 1e-6;  // mechanics.growth_aperture: residual aperture of a broken rock joint [m]
   std::vector<BoundarySpec> boundaries;
   std::vector<InjectionSpec> injections;
   /// Diagonal of the domain's bounding box [m]; geometric tolerances are relative to it.

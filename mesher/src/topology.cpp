@@ -79,6 +79,9 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
     } else if (lab != mesh.labels.end() && lab->second.owner == Owner::Path) {
       kind = JointKind::Path;
       owner = lab->second.index;
+    } else if (s.growth_anywhere) {  // a rock joint: the last path, the rock's (mechanics.growth)
+      kind = JointKind::Path;
+      owner = static_cast<std::int32_t>(s.paths.size());
     }
     m.joint_tri.push_back(sides[0].e);
     m.joint_tri.push_back(sides[1].e);
@@ -129,6 +132,13 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
     m.path_friction.push_back(own(f.friction_angle, rock.friction_angle));
     m.path_energy_I.push_back(own(f.fracture_energy_I, rock.fracture_energy_I));
     m.path_energy_II.push_back(own(f.fracture_energy_II, rock.fracture_energy_II));
+  }
+  if (s.growth_anywhere) {
+    m.path_tensile.push_back(rock.tensile_strength);
+    m.path_cohesion.push_back(rock.cohesion);
+    m.path_friction.push_back(rock.friction_angle);
+    m.path_energy_I.push_back(rock.fracture_energy_I);
+    m.path_energy_II.push_back(rock.fracture_energy_II);
   }
 
   // Mechanical boundary conditions of each boundary edge: every [[boundary]] entry that selects it (by
@@ -196,6 +206,14 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
       m.frac_exchange.push_back(-1);
       m.frac_friction.push_back(f.friction_angle >= 0 ? f.friction_angle : s.params.friction_angle);
     }
+  if (grow && s.growth_anywhere) {
+    m.frac_flow.push_back(static_cast<std::int8_t>(FractureFlow::Conductive));
+    m.frac_aperture.push_back(s.growth_aperture);
+    m.frac_permeability.push_back(-1);
+    m.frac_normal_permeability.push_back(-1);
+    m.frac_exchange.push_back(-1);
+    m.frac_friction.push_back(s.params.friction_angle);
+  }
   // Segments: one per fracture joint (and path joint with growth), end vertices a -> b.
   struct Seg {
     std::int32_t j, a, b, fracture;

@@ -380,3 +380,20 @@ TEST(SceneMechanics, StressDependentPermeabilityNeedsPoreFlowMechanicsAndItsModu
   EXPECT_EQ(s.params.permeability_modulus, 1e8);
   EXPECT_EQ(parse_scene(mech(), kFile).params.permeability_beta, 0.0);
 }
+
+TEST(SceneMechanics, GrowthAnywhereNeedsFluidDrivenGrowthAndRefineBoxesAreChecked) {
+  EXPECT_THAT(error_of(mech("[mechanics]\ngrowth = \"anywhere\"\n")),
+              HasSubstr("mechanics.growth: \"anywhere\" is fluid-driven growth"));
+  EXPECT_THAT(error_of(mech("[mechanics]\ngrowth = \"everywhere\"\n")), HasSubstr("mechanics.growth: expected"));
+  EXPECT_THAT(error_of(mech("[mechanics]\ngrowth_aperture = 1e-5\n")),
+              HasSubstr("mechanics.growth_aperture: is for growth = \"anywhere\""));
+  EXPECT_THAT(error_of(box("", "[mesh]\nsize = 0.25\n[[mesh.refine]]\nbox = [1.0, 0.0, 0.5, 1.0]\nsize = 0.1\n")),
+              HasSubstr("mesh.refine[0].box: must be"));
+  EXPECT_THAT(error_of(box("", "[mesh]\nsize = 0.25\n[[mesh.refine]]\nbox = [0.0, 0.0, 0.5, 1.0]\n")),
+              HasSubstr("mesh.refine[0].size: is required"));
+  const Scene s = parse_scene(box("", "[mesh]\nsize = 0.25\n[[mesh.refine]]\nbox = [0.0, 0.0, 0.5, 1.0]\nsize = 0.1\n"),
+                              kFile);
+  ASSERT_EQ(s.refine.size(), 1u);
+  EXPECT_EQ(s.refine[0].size, 0.1);
+  EXPECT_EQ(s.refine[0].x1, 0.5);
+}

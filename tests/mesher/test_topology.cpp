@@ -352,3 +352,54 @@ TEST(TopologyGeometry, ThreeFracturesThroughOnePoint) {
   EXPECT_EQ(pores, 6);
   check_invariants(m, f);
 }
+
+TEST(TopologyGeometry, RefineBoxMeshesItsAreaAtItsOwnSize) {
+  const Built b = build(box_scene("", 0.25) + "[[mesh.refine]]\nbox = [0.5, 0.8, 1.5, 1.2]\nsize = 0.04\n");
+  const Model& m = b.model;
+  auto mean_edge = [&](bool inside) {
+    double sum = 0;
+    int n = 0;
+    for (int e = 0; e < m.n_triangles(); ++e) {
+      double cx = 0, cy = 0;
+      for (int c = 0; c < 3; ++c) cx += m.vx[m.tri_vertex[3 * e + c]] / 3, cy += m.vy[m.tri_vertex[3 * e + c]] / 3;
+      const bool in = cx > 0.55 && cx < 1.45 && cy > 0.85 && cy < 1.15;
+      const bool out = cy < 0.25 || cy > 1.75;  // beyond the grading band of 2 mesh sizes
+      if (inside ? !in : !out) continue;
+      for (int c = 0; c < 3; ++c) {
+        const int a = m.tri_vertex[3 * e + c], d = m.tri_vertex[3 * e + (c + 1) % 3];
+        sum += std::hypot(m.vx[d] - m.vx[a], m.vy[d] - m.vy[a]);
+        ++n;
+      }
+    }
+    return sum / n;
+  };
+  EXPECT_NEAR(mean_edge(true), 0.04, 0.015);
+  EXPECT_GT(mean_edge(false), 0.2);
+  const double est = estimate_triangles(b.pslg, 0.25, 0.25);
+  EXPECT_GT(m.n_triangles(), 0.7 * est);  // the estimate counts the box and its band
+  EXPECT_LT(m.n_triangles(), 1.4 * est);
+}
+
+TEST(TopologyGeometry, GrowthAnywhereMakesEveryRockJointAGrowthSegmentWithTheRocksStrength) {
+  const std::string scene =
+      "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.25\n[physics]\nfracture_flow = true\n"
+      "mechanics = true\nfracturing = true\n[rock]\ntensile_strength = 2e6\n[mechanics]\ngrowth = \"anywhere\"\n"
+      "growth_aperture = 2e-6\n" + fracture_toml({0.5, 1.0, 1.5, 1.0}) + fracture_toml({0.2, 0.2, 1.8, 0.2}, "fracture_path") +
+      "[[injection]]\nat = [1.0, 1.5]\nrate = 1e-4\n";
+  const Built b = build(scene);
+  const Model& m = b.model;
+  const int nfrac = count_kind(m, JointKind::Fracture), npath = count_kind(m, JointKind::Path);
+  EXPECT_GT(nfrac, 0);
+  EXPECT_EQ(nfrac + npath, m.n_joints());  // no intact joint is left out of the network
+  ASSERT_EQ(m.path_tensile.size(), 2u);    // the declared path, then the rock's
+  EXPECT_EQ(m.path_tensile[1], 2e6);
+  ASSERT_EQ(m.frac_aperture.size(), 3u);   // the fracture, the path's row, the rock's row
+  EXPECT_EQ(m.frac_aperture[2], 2e-6);
+  EXPECT_EQ(m.n_fsegs(), m.n_joints());
+  int declared = 0;
+  for (int g = 0; g < m.n_fsegs(); ++g) declared += m.fseg_fracture[g] == 1;
+  EXPECT_GE(declared, 6);  // the declared path keeps its own row
+  // Where the grown network meets the fracture, the fracture's harmonic rule makes branch nodes.
+  EXPECT_GT(m.n_rule_junctions(), 0);
+  EXPECT_NO_THROW(hfdem::validate_model(m, "growth"));
+}

@@ -478,3 +478,51 @@ TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {
     EXPECT_NE(std::string(e.what()).find("substeps per mechanics step at t = "), std::string::npos) << e.what();
   }
 }
+
+TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInjectedFluid) {
+  // mechanics.growth = "anywhere", no declared path: every rock joint is a dormant segment until it breaks.
+  // The injection notches the joints around its node; cracks must grow beyond the notch, carry fluid
+  // only where broken, and the fracture nodes must hold exactly Q t (impermeable rock, closed edges).
+  std::string s = growth_scene("0.25", "2.2e7");
+  s.erase(s.find("[[fracture_path]]"), s.find("[[injection]]") - s.find("[[fracture_path]]"));
+  s.replace(s.find("[mechanics]\n"), 12, "[mechanics]\ngrowth = \"anywhere\"\n");
+  s.replace(s.find("tensile_strength = 5e6"), 22, "tensile_strength = 0.5e6");
+  s.replace(s.find("fracture_energy_I = 1000.0"), 26, "fracture_energy_I = 1.0");
+  s += "fracture_flow = \"implicit\"\n";
+  const Model m = test::model_from_scene(s);
+  int rock_path = 0;
+  for (idx j = 0; j < m.n_joints(); ++j) rock_path += m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Path);
+  ASSERT_EQ(rock_path, m.n_joints());  // every joint may grow
+  ASSERT_EQ(m.n_fsegs(), m.n_joints());
+  const std::string dir = test::temp_dir();
+  const RunOptions o = test::written_model(m, dir);
+  run_cpu(m, o);
+  const long long n = test::output_count(o.results_path);
+  ASSERT_EQ(n, 5);
+  const double v0 = [&] {
+    double v = 0;
+    for (double f : test::output_field(o.results_path, 0, schema::kFractureFluid)) v += f;
+    return v;
+  }();
+  int notch = 0;
+  for (double d : test::output_field(o.results_path, 0, schema::kDamage)) notch += d >= 1;
+  for (long long i = 1; i < n; ++i) {
+    double held = 0;
+    for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) held += f;
+    const double injected = 1e-4 * test::output_time(o.results_path, i);
+    EXPECT_NEAR(held - v0, injected, 1e-6 * injected) << "output " << i;
+    const auto d = test::output_field(o.results_path, i, schema::kDamage);
+    const auto ap = test::output_field(o.results_path, i, schema::kAperture);
+    int broken = 0;
+    for (idx g = 0; g < m.n_fsegs(); ++g) {
+      const bool b = d[m.fseg_joint[g]] >= 1;
+      broken += b;
+      if (!b) EXPECT_EQ(ap[g], 0.0) << "intact segment " << g << " carries an aperture at output " << i;
+    }
+    if (i == n - 1) {
+      std::printf("growth anywhere: %d triangles, notch %d joints, %d broken at t = %.2f s\n", m.n_triangles(), notch,
+                  broken, test::output_time(o.results_path, i));
+      EXPECT_GT(broken, notch + 4) << "no crack grew beyond the notch";
+    }
+  }
+}
