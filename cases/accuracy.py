@@ -137,12 +137,32 @@ def sweep_case(case, a):
         run_one(case, sw, list(rr.get("set", {}).items()), rr.get("size", default_size(sw)), d, a, need_error=False)
         ref_extra = ["--reference-lines", d]
     rows, seen = [], {}
+    path = table_path(a.out, case, a.backend)
+    only = [k for k in a.knobs.split(",") if k] if a.knobs else []
+    if only:  # rerun these knobs only: keep the table's other rows, and its shipped run
+        if not os.path.exists(path):
+            die(f"{case}: --knobs needs an earlier table {path}")
+        kept = read_rows(path)
+        names = {knob_name(k) for k in sw["knob"]}
+        for k in only:
+            if k not in names:
+                die(f"{case}: --knobs: no knob {k!r} (knobs: {', '.join(sorted(names))})")
+        shipped_row = next((r for r in kept if r["default"]), None)
+        if shipped_row:
+            seen["default"] = ({"error": shipped_row["error"], "error_kind": shipped_row["error_kind"],
+                                "wall_s": shipped_row["wall_s"], "solve_s": shipped_row["solve_s"],
+                                "passed": shipped_row["passed"]}, shipped_row["wall_s"])
     for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
+        if only and name not in only:
+            old = [r for r in kept if r["knob"] == name and r["value"] == fmt(v)]
+            if old:
+                rows.append(old[0])
+                continue
         if tag not in seen:  # every knob's default is the same run
             print(f"accuracy: {case}: {name} = {fmt(v)}", flush=True)
             seen[tag] = run_one(case, sw, sets, size, os.path.join(out, tag), a, ref_extra, threads=threads)
         rows.append(row(case, name, v, shipped, seen[tag][0], a.device))
-    write_table(table_path(a.out, case, a.backend), rows)
+    write_table(path, rows)
     return sw, rows
 
 
@@ -362,6 +382,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "accuracy"))
     ap.add_argument("--page", default="", help="default: docs/accuracy.md, or OUT/accuracy.md with --quick")
     ap.add_argument("--page-only", action="store_true", help="redraw the page from the tables under OUT, no runs")
+    ap.add_argument("--knobs", default="", help="comma-separated knob names (labels): run only these, keep the "
+                    "table's other rows and its shipped run")
     ap.add_argument("--prepare", default="", help="mesh the remote cases' runs into DIR with a solve.sh for a GPU "
                     "machine without Python")
     ap.add_argument("--collect", default="", help="DIR of --prepare: check the results in --results-dir, write "
