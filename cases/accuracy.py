@@ -218,7 +218,7 @@ def collect_remote(cases, a, folder, results):
     with open(os.path.join(folder, "manifest.json")) as f:
         manifest = json.load(f)
     with open(os.path.join(results, "device.txt")) as f:
-        device = f.read().strip().split(" (UUID")[0] + " (cuda; mesh and post on this machine)"
+        device = f.read().strip().split(" (UUID")[0].split(": ", 1)[-1] + " (cuda; mesh and post on this machine)"
     times = {}
     with open(os.path.join(results, "times.txt")) as f:
         for line in f:

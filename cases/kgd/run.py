@@ -32,7 +32,8 @@ class Reference:
         self.q = scene_value(scene, "injection", "rate")
         self.mu = scene_value(scene, "fluid", "viscosity")
         self.mup = 12 * self.mu                                       # mu'
-        g1 = scene_value(scene, "fracture_path", "fracture_energy_I")
+        # The path's toughness; with growth anywhere (no path), the rock's.
+        g1 = scene_value(scene, "fracture_path" if "[[fracture_path]]" in scene else "rock", "fracture_energy_I")
         self.kic = math.sqrt(g1 * self.ep)                            # K_Ic = sqrt(G_I E')
         self.kp = 4 * math.sqrt(2 / math.pi) * self.kic               # K'
         self.k = self.kp * (self.ep ** 3 * self.mup * self.q) ** -0.25  # dimensionless toughness
