@@ -178,8 +178,12 @@ TEST(Backends, CpuMechanicsBreaksJointsInTheCudaComparisonModel) {
 }
 
 // Parity on model files made by hfdem-mesh (junctions, growth, every module): HFDEM_PARITY_MODELS lists
-// them (comma-separated), HFDEM_PARITY_STEPS caps the steps (default 2000). Every field of the last output
-// must agree to 1e-9 of its largest magnitude. Skips without a GPU or without models.
+// them (comma-separated), HFDEM_PARITY_STEPS caps the steps (default 2000). Without fracturing every
+// field of the last output must agree to 1e-9 of its largest magnitude. With fracturing a joint that
+// reaches its strength within the last bits may break a step earlier on one backend (libm and CUDA's
+// math differ by an ulp), and the runs part from there: the same joints must have broken and both must
+// hold the same fluid (the injected volume), and the field differences are reported. Skips without a
+// GPU or without models.
 TEST(Backends, CudaMatchesCpuOnModelFiles) {
   if (!cuda_available()) GTEST_SKIP() << "no CUDA device (or built without CUDA)";
   const char* list = std::getenv("HFDEM_PARITY_MODELS");
@@ -230,6 +234,17 @@ TEST(Backends, CudaMatchesCpuOnModelFiles) {
     std::printf("CUDA vs CPU on %s (%s): %d triangles, %d fracture nodes, %d junctions, %lld steps: worst %.3e (%s)\n",
                 path.c_str(), cuda_device_name(), m.n_triangles(), m.n_fnodes(), m.n_rule_junctions(), rc.steps, worst,
                 worst_field.c_str());
-    EXPECT_LT(worst, 1e-9) << path << ": " << worst_field;
+    if (!m.params.physics.fracturing) {
+      EXPECT_LT(worst, 1e-9) << path << ": " << worst_field;
+      continue;
+    }
+    const auto da = last_field(dir + "/cpu.h5", schema::kDamage), db = last_field(dir + "/cuda.h5", schema::kDamage);
+    for (std::size_t j = 0; j < da.size(); ++j) EXPECT_EQ(da[j] >= 1, db[j] >= 1) << path << ": joint " << j;
+    if (h5::exists(grp.id(), schema::kFractureFluid)) {
+      double fa = 0, fb = 0;
+      for (double v : last_field(dir + "/cpu.h5", schema::kFractureFluid)) fa += v;
+      for (double v : last_field(dir + "/cuda.h5", schema::kFractureFluid)) fb += v;
+      EXPECT_NEAR(fb, fa, 1e-9 * std::fabs(fa)) << path << ": fluid held";
+    }
   }
 }
