@@ -180,8 +180,9 @@ TEST(Backends, CpuMechanicsBreaksJointsInTheCudaComparisonModel) {
 // Parity on model files made by hfdem-mesh (junctions, growth, every module): HFDEM_PARITY_MODELS lists
 // them (comma-separated), HFDEM_PARITY_STEPS caps the steps (default 2000). Without fracturing every
 // field of the last output must agree to 1e-9 of its largest magnitude. With fracturing a joint that
-// reaches its strength within the last bits may break a step earlier on one backend (libm and CUDA's
-// math differ by an ulp), and the runs part from there: the same joints must have broken and both must
+// reaches its strength within the last bits may break a step earlier on one backend (a last-bit
+// difference: measured to remain with FMA contraction off, so libm against CUDA's math functions or a
+// sum's order), and the runs part from there: the same joints must have broken and both must
 // hold the same fluid (the injected volume), and the field differences are reported. Skips without a
 // GPU or without models.
 TEST(Backends, CudaMatchesCpuOnModelFiles) {
