@@ -247,14 +247,19 @@ def error_line(text, tool):
     return lines[-1] if lines else f"{tool} gave no message"
 
 
-def run_tool(argv, log):
-    """Runs a tool, its stderr and stdout into LOG (appended) and onto our stderr; returns (rc, text, wall)."""
+def run_tool(argv, log, csv_out=False):
+    """Runs a tool, its messages into LOG (appended) and onto our stderr; returns (rc, text, wall). text is
+    stdout and stderr together, or with csv_out the CSV on stdout (stderr on failure), kept apart."""
     t0 = time.monotonic()
-    p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE if csv_out else subprocess.STDOUT,
+                       text=True)
     wall = time.monotonic() - t0
+    msgs = p.stderr if csv_out else p.stdout
     with open(log, "a") as f:
-        f.write("$ " + shlex.join(argv) + "\n" + p.stdout)
-    sys.stderr.write(p.stdout)
+        f.write("$ " + shlex.join(argv) + "\n" + msgs)
+    sys.stderr.write(msgs)
+    if csv_out:
+        return p.returncode, p.stdout if p.returncode == 0 else p.stderr, wall
     return p.returncode, p.stdout, wall
 
 
@@ -481,22 +486,11 @@ def reduce_values(vals, how):
 
 
 def post_csv(conf, d, argv, log):
-    rc, text, wall = run_tool_quiet([os.path.join(conf["bin"], "hfdem-post")] + argv, log)
+    rc, text, wall = run_tool([os.path.join(conf["bin"], "hfdem-post")] + argv, log, csv_out=True)
     if rc != 0:
         fail(d, "post", rc, error_line(text, "hfdem-post"))
     rows = list(csv.DictReader(text.splitlines()))
     return rows, wall
-
-
-def run_tool_quiet(argv, log):
-    """As run_tool, but stdout (the CSV) is kept apart from stderr, which goes to the log."""
-    t0 = time.monotonic()
-    p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    wall = time.monotonic() - t0
-    with open(log, "a") as f:
-        f.write("$ " + shlex.join(argv) + "\n" + p.stderr)
-    sys.stderr.write(p.stderr)
-    return p.returncode, p.stdout if p.returncode == 0 else p.stderr, wall
 
 
 def step_post(out, conf, rid):
