@@ -4,6 +4,9 @@ cmake_minimum_required(VERSION 3.24)
 set(HFDEM_ENABLE_CUDA AUTO CACHE STRING "Build the CUDA backend: AUTO, ON or OFF")
 set(HFDEM_CUDA_ARCHITECTURES "90-real;90-virtual" CACHE STRING "CUDA architectures (sm_90 + PTX)")
 option(HFDEM_WERROR "Treat warnings as errors" OFF)
+# nvcc contracts a*b+c into FMAs by default; the CPU build (x86-64 baseline) never does. Off: CUDA rounds as
+# the CPU does, so the backends agree to the last bits where the kernels allow (docs/performance.md).
+option(HFDEM_CUDA_FMA "Let nvcc contract multiply-adds into FMA instructions" OFF)
 option(HFDEM_SANITIZE "Build with ASan and UBSan" OFF)
 option(HFDEM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 

@@ -18,6 +18,9 @@ if(HFDEM_CUDA)
   target_compile_options(hfdem_solver PRIVATE
     $<$<COMPILE_LANGUAGE:CUDA>:--extended-lambda --expt-relaxed-constexpr -lineinfo -Xcompiler=-fopenmp>)
   set_target_properties(hfdem_solver PROPERTIES CUDA_SEPARABLE_COMPILATION OFF)
+  if(NOT HFDEM_CUDA_FMA)
+    target_compile_options(hfdem_solver PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-fmad=false>)
+  endif()
 endif()
 
 add_executable(hfdem-solve src/main.cpp)

@@ -517,7 +517,9 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
     for (idx g = 0; g < m.n_fsegs(); ++g) {
       const bool b = d[m.fseg_joint[g]] >= 1;
       broken += b;
-      if (!b) EXPECT_EQ(ap[g], 0.0) << "intact segment " << g << " carries an aperture at output " << i;
+      if (!b) {
+        EXPECT_EQ(ap[g], 0.0) << "intact segment " << g << " carries an aperture at output " << i;
+      }
     }
     if (i == n - 1) {
       std::printf("growth anywhere: %d triangles, notch %d joints, %d broken at t = %.2f s\n", m.n_triangles(), notch,
