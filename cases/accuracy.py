@@ -168,7 +168,7 @@ def sweep_case(case, a):
 
 def remote_key(case, tag):
     """A file name of letters, digits, '.', '_' and '-' only."""
-    return re.sub(r"[^A-Za-z0-9._-]", "-", f"{case}.{tag}")
+    return re.sub(r"[^A-Za-z0-9._-]", "-", f"{case}.{tag}".replace("+", ""))
 
 
 def remote_cases(cases):
@@ -187,9 +187,10 @@ def prepare_remote(cases, a, folder):
     for case in remote_cases(cases):
         sw = load_sweep(case)
         scene = os.path.join(HERE, case, sw.get("scene", "scene.toml"))
+        only = [k for k in a.knobs.split(",") if k]
         for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
             key = remote_key(case, tag)
-            if threads is not None or key in manifest:
+            if threads is not None or key in manifest or (only and name not in only and not shipped):
                 continue
             model = os.path.join(folder, f"{key}.h5")
             cmd = [os.path.join(ROOT, "build", "bin", "hfdem-mesh"), scene, "-o", model, "--quiet"]
@@ -227,9 +228,14 @@ def collect_remote(cases, a, folder, results):
     for case in remote_cases(cases):
         sw = load_sweep(case)
         rows, seen = [], {}
+        path = table_path(a.out, case, "cuda")
+        kept = read_rows(path) if os.path.exists(path) else []  # rows of knobs this folder did not solve
         for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
             key = remote_key(case, tag)
-            if threads is not None or key not in manifest:
+            if threads is not None:
+                continue
+            if key not in manifest:
+                rows += [r for r in kept if r["knob"] == name and r["value"] == fmt(v)][:1]
                 continue
             if key not in seen:
                 res = os.path.join(results, f"{key}.h5")
@@ -244,8 +250,8 @@ def collect_remote(cases, a, folder, results):
                 m["wall_s"] = manifest[key]["mesh_s"] + ms / 1000 + wall  # mesh here + solve there + check here
                 seen[key] = m
             rows.append(row(case, name, v, shipped, seen[key], device))
-        write_table(table_path(a.out, case, "cuda"), rows)
-        print(f"accuracy: {case}: {len(rows)} GPU rows -> {table_path(a.out, case, 'cuda')}")
+        write_table(path, rows)
+        print(f"accuracy: {case}: {len(rows)} GPU rows -> {path}")
 
 
 def is_gpu(r):
