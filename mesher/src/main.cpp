@@ -100,7 +100,12 @@ int main(int argc, char** argv) {
                                 std::to_string(fs.first) + "] on)");
       realisations.push_back(path);
     }
-    write_model(out, m);
+    try {
+      write_model(out, m);
+    } catch (...) {  // no realisation without its model
+      for (const std::string& r : realisations) std::remove(r.c_str());
+      throw;
+    }
     if (!quiet)
       std::printf(
           "hfdem-mesh: %s -> %s\n  triangles %d, joints %d, vertices %d, pore nodes %d (split %d),\n"

@@ -284,6 +284,12 @@ TEST_F(Dfn, RandomSetFromTheSceneIsReproducibleAndItsRealisationLoadsBack) {
   EXPECT_EQ(m1.tri_vertex, m2.tri_vertex);
   EXPECT_EQ(m1.n_fsegs(), m2.n_fsegs());
   EXPECT_GT(m1.n_fsegs(), 12);
+  // A model that cannot be written leaves no realisation behind.
+  fs::create_directory(dir_ / "taken.h5");
+  const std::string cmd3 = std::string(HFDEM_BIN_DIR) + "/hfdem-mesh --quiet " + (dir_ / "scene.toml").string() +
+                           " -o " + (dir_ / "taken.h5").string() + " 2> /dev/null";
+  EXPECT_NE(std::system(cmd3.c_str()), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "taken.fracture_set-0.csv"));
 }
 
 }  // namespace
