@@ -94,6 +94,7 @@ void set_joints(const Model& m, MechanicsSetup& s) {
   for (idx i = 0; i < npath; ++i)
     s.materials.push_back({strength(m.path_tensile[i]), strength(m.path_cohesion[i]), tan_deg(m.path_friction[i]),
                            m.path_energy_I[i], m.path_energy_II[i]});
+  if (s.materials.size() > 127) throw Error("model: more than 126 fracture paths (joint materials are 8-bit)");
   // Pre-existing fractures differ only by their friction: one material per friction angle, so a DFN of
   // many fractures needs few.
   std::vector<std::int8_t> frac_material(m.frac_friction.size());
