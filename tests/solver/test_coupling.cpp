@@ -483,7 +483,10 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
   // mechanics.growth = "anywhere", no declared path: every rock joint is a dormant segment until it breaks.
   // The injection notches the joints around its node; cracks must grow beyond the notch, carry fluid
   // only where broken, and the fracture nodes must hold exactly Q t (impermeable rock, closed edges).
-  std::string s = growth_scene("0.25", "2.2e7");
+  // Real rock density, the default damping and water's bulk modulus (the fixture's speed knobs undone).
+  std::string s = growth_scene("0.25", "2.2e9");
+  s.replace(s.find("density = 2.7e5"), 15, "density = 2700.0");
+  s.erase(s.find("mass_damping = 200.0\n"), 21);
   s.erase(s.find("[[fracture_path]]"), s.find("[[injection]]") - s.find("[[fracture_path]]"));
   s.replace(s.find("[mechanics]\n"), 12, "[mechanics]\ngrowth = \"anywhere\"\n");
   s.replace(s.find("tensile_strength = 5e6"), 22, "tensile_strength = 0.5e6");
