@@ -118,6 +118,8 @@ void write_model(const std::string& path, const Model& m);
 Model read_model(long long loc, const std::string& file);
 /// Opens `path`, checks kind and schema version, and reads it.
 Model read_model_file(const std::string& path);
+/// Reads the model copy (/model) of an open results file; `path` names it in errors.
+Model read_results_model(long long root, const std::string& path);
 /// Checks the root attributes `kind` and `schema_version` of an open file; `what` names it in errors.
 void check_kind(long long root, const std::string& path, const char* kind, long long version, const char* what,
                 long long oldest = -1);

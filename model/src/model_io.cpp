@@ -242,6 +242,11 @@ void check_kind(long long root_ll, const std::string& path, const char* kind, lo
                 std::to_string(version));
 }
 
+Model read_results_model(long long root, const std::string& path) {
+  h5::Handle mg = h5::open_group(static_cast<hid_t>(root), kResultsModel, path);
+  return read_model(mg.id(), path + ": /model");
+}
+
 Model read_model_file(const std::string& path) {
   h5::Handle file = h5::open_read(path);
   check_kind(file.id(), path, kModelKind, kModelVersion, "model", kModelOldest);

@@ -199,11 +199,7 @@ int write_companion(const std::string& results, const std::string& out) {
   h5::Handle file = h5::open_read(results);
   const hid_t r = file.id();
   check_kind(r, results, kResultsKind, kResultsVersion, "results");
-  Model m;
-  {
-    h5::Handle mg = h5::open_group(r, kResultsModel, results);
-    m = read_model(mg.id(), results + ": /model");
-  }
+  const Model m = read_results_model(r, results);
   h5::Handle series = h5::open_group(r, kSeries, results);
   const long long count = h5::get_int(series.id(), "count", results);
   if (count < 1) throw Error(results + ": /series holds no outputs");

@@ -79,10 +79,7 @@ Results open_results(const std::string& path) {
   h5::Handle f = h5::open_read(path);
   const hid_t root = f.id();
   check_kind(root, path, kResultsKind, kResultsVersion, "results");
-  {
-    h5::Handle mg = h5::open_group(root, kResultsModel, path);
-    r.model = read_model(mg.id(), path + ": /model");
-  }
+  r.model = read_results_model(root, path);
   h5::Handle s = h5::open_group(root, kSeries, path);
   const long long n = h5::get_int(s.id(), "count", path + ": /series");  // outputs completely written
   for (long long i = 0; i < n; ++i) {

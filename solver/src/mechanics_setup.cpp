@@ -224,17 +224,19 @@ void check_softening(const Model& m, const MechanicsSetup& s) {
       if (s.j_material[j] == static_cast<std::int8_t>(i)) lmax = std::fmax(lmax, s.j_length0[j]);
     const real kn = p.joint_penalty * p.young_modulus / std::fmax(lmax, 1e-300);
     // With mechanics.growth = "anywhere" no joint is left intact: the last path is the rock's joints.
-    const bool rock_path = i == m.path_tensile.size() &&
-                           std::none_of(m.joint_kind.begin(), m.joint_kind.end(),
-                                        [](std::int8_t k) { return k == static_cast<std::int8_t>(JointKind::Intact); });
-    const std::string who = i == 0 ? "rock"
-                            : rock_path ? "rock (the joints of mechanics.growth = \"anywhere\")"
-                                        : "fracture_path[" + std::to_string(i - 1) + "]";
+    const auto who = [&]() -> std::string {
+      if (i == 0) return "rock";
+      const bool rock_path = i == m.path_tensile.size() &&
+                             std::none_of(m.joint_kind.begin(), m.joint_kind.end(), [](std::int8_t k) {
+                               return k == static_cast<std::int8_t>(JointKind::Intact);
+                             });
+      return rock_path ? "rock (the joints of mechanics.growth = \"anywhere\")" : "fracture_path[" + std::to_string(i - 1) + "]";
+    };
     if (lmax > 0 && 2 * mt.g1 * kn <= mt.tensile * mt.tensile)
-      throw Error(who + ": fracture_energy_I " + std::to_string(mt.g1) + " J/m^2 is below tensile_strength^2 / (2 kn) = " +
+      throw Error(who() + ": fracture_energy_I " + std::to_string(mt.g1) + " J/m^2 is below tensile_strength^2 / (2 kn) = " +
                   std::to_string(mt.tensile * mt.tensile / (2 * kn)) + ": raise it, refine the mesh or raise mechanics.joint_penalty");
     if (lmax > 0 && 2 * mt.g2 * kn <= mt.cohesion * mt.cohesion)
-      throw Error(who + ": fracture_energy_II " + std::to_string(mt.g2) + " J/m^2 is below cohesion^2 / (2 kn) = " +
+      throw Error(who() + ": fracture_energy_II " + std::to_string(mt.g2) + " J/m^2 is below cohesion^2 / (2 kn) = " +
                   std::to_string(mt.cohesion * mt.cohesion / (2 * kn)) + ": raise it, refine the mesh or raise mechanics.joint_penalty");
   }
 }

@@ -105,8 +105,7 @@ void ResultsWriter::finish(const std::map<std::string, double>& numbers,
     for (const auto& [k, v] : text) h5::set_attr(s.id(), k, v);
   }
   try {  // the XDMF companion's static datasets, from the model copy
-    h5::Handle mg = h5::open_group(impl_->file.id(), schema::kResultsModel, impl_->tmp);
-    xdmf::write_geometry(impl_->file.id(), read_model(mg.id(), impl_->tmp + ": /model"));
+    xdmf::write_geometry(impl_->file.id(), read_results_model(impl_->file.id(), impl_->tmp));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hfdem-solve: warning: %s: no /%s group (%s)\n", impl_->path.c_str(), xdmf::kGroup,
                  e.what());
@@ -138,11 +137,7 @@ Model read_restart(const std::string& path, RunOptions& o) {
     if (status != "interrupted")
       throw Error(path + ": --restart: the run ended with status '" + status + "', nothing to continue");
   }
-  Model m;
-  {
-    h5::Handle mg = h5::open_group(r, kResultsModel, path);
-    m = read_model(mg.id(), path + ": /model");
-  }
+  Model m = read_results_model(r, path);
   h5::Handle s = h5::open_group(r, kSeries, path);
   const long long n = h5::get_int(s.id(), "count", path);
   if (n < 1) throw Error(path + ": --restart: no outputs to continue from");
