@@ -1,4 +1,5 @@
-add_library(hfdem_post STATIC src/results.cpp src/loads.cpp src/fractures.cpp src/vtk_series.cpp)
+add_library(hfdem_post STATIC src/results.cpp src/loads.cpp src/fractures.cpp src/interaction.cpp
+            src/vtk_series.cpp)
 target_include_directories(hfdem_post PUBLIC src)
 target_link_libraries(hfdem_post PUBLIC hfdem_model ${VTK_LIBRARIES})
 

@@ -1,5 +1,5 @@
-// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures, quasi-static), ParaView series (vtk), the
-// XDMF companion (xdmf) and a summary (info).
+// hfdem-post: results (HDF5) -> CSV (line, probe, loads, fractures, interaction, quasi-static), ParaView
+// series (vtk), the XDMF companion (xdmf) and a summary (info).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +12,7 @@
 #include "error.hpp"
 #include "fractures.hpp"
 #include "h5file.hpp"
+#include "interaction.hpp"
 #include "loads.hpp"
 #include "results.hpp"
 #include "schema.hpp"
@@ -30,6 +31,8 @@ const char* kUsage =
     "  fractures [-o FILE]              -> time,hf_half_length,injection_aperture,injection_pressure,\n"
     "                                      broken_length,wing_a,wing_b,max_aperture (hydraulic fracture\n"
     "                                      per output)\n"
+    "  interaction [-o FILE]            -> fracture,mode,offset,contact_time,contact_x,contact_y,branch\n"
+    "                                      (crossed|arrested|dilated|none per [[fracture]], last output)\n"
     "  vtk   -o DIR                                      -> DIR/results.pvd + one .vtu per output\n"
     "  xdmf  [-o FILE.xdmf]             -> XDMF over the results' datasets for ParaView/VisIt (default:\n"
     "                                      RESULTS.xdmf beside RESULTS.h5)\n"
@@ -174,6 +177,19 @@ int cmd_fractures(const Args& a) {
   return 0;
 }
 
+/// One row per [[fracture]]: how the hydraulic fracture met it. Empty cells where a value does not apply.
+int cmd_interaction(const Args& a) {
+  const Results r = open_results(a.file);
+  auto cell = [](double v) { return std::isnan(v) ? std::string() : num(v); };
+  std::ostringstream o;
+  o << "fracture,mode,offset,contact_time,contact_x,contact_y,branch\n";
+  for (const InteractionRow& x : interaction_rows(r))
+    o << x.fracture << "," << mode_name(x.mode) << "," << cell(x.offset) << "," << cell(x.contact_time) << ","
+      << cell(x.contact_x) << "," << cell(x.contact_y) << "," << (x.branch > 0 ? "+" : x.branch < 0 ? "-" : "") << "\n";
+  emit(a, o.str());
+  return 0;
+}
+
 /// The quasi-static regime's state per output (schema kQuasiStatic): damping, omega_1, unbalanced-force
 /// ratio, kinetic over strain energy.
 int cmd_quasi_static(const Args& a) {
@@ -255,12 +271,13 @@ int main(int argc, char** argv) {
         {"probe", {"--at", "--field", "-o"}},
         {"loads", {"-o"}},
         {"fractures", {"-o"}},
+        {"interaction", {"-o"}},
         {"vtk", {"-o"}},
         {"xdmf", {"-o"}},
         {"quasi-static", {"-o"}},
         {"info", {}}};
     auto it = allowed.find(a.sub);
-    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, vtk, xdmf, quasi-static, info)");
+    if (it == allowed.end()) throw Error(a.sub + ": unknown subcommand (line, probe, loads, fractures, interaction, vtk, xdmf, quasi-static, info)");
     for (int i = 2; i < argc; ++i) {
       const std::string s = argv[i];
       if (!s.empty() && s[0] == '-') {
@@ -279,6 +296,7 @@ int main(int argc, char** argv) {
     if (a.sub == "probe") return cmd_probe(a);
     if (a.sub == "loads") return cmd_loads(a);
     if (a.sub == "fractures") return cmd_fractures(a);
+    if (a.sub == "interaction") return cmd_interaction(a);
     if (a.sub == "vtk") return cmd_vtk(a);
     if (a.sub == "xdmf") return cmd_xdmf(a);
     if (a.sub == "quasi-static") return cmd_quasi_static(a);

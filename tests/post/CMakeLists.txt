@@ -9,6 +9,12 @@ target_include_directories(test_fractures PRIVATE ${CMAKE_SOURCE_DIR}/tests/solv
 target_link_libraries(test_fractures PRIVATE hfdem_post hfdem_solver hfdem_topology)
 add_dependencies(test_fractures hfdem-post)
 
+# hfdem-post interaction: modes crossed/arrested/dilated/none on joint lattices and results files; the CLI.
+hfdem_test(test_interaction module test_interaction.cpp)
+target_include_directories(test_interaction PRIVATE ${CMAKE_SOURCE_DIR}/tests/solver)  # grid_model.hpp, temp_dir.hpp
+target_link_libraries(test_interaction PRIVATE hfdem_post hfdem_solver hfdem_topology)
+add_dependencies(test_interaction hfdem-post)
+
 # The XDMF companion end to end (mesh, solve, post xdmf): its structure against the HDF5 datasets; and in
 # ParaView's XDMF readers (pvpython; skipped without it, or without h5py).
 add_test(NAME xdmf_companion COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_xdmf.py
