@@ -280,19 +280,23 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
     for (std::int32_t s2 = 0; s2 < m.n_fsegs(); ++s2)
       for (int end = 0; end < 2; ++end) m.fnode_seg[fill[m.fseg_node[2 * s2 + end]]++] = s2;
   }
-  // Injections go into the nearest node of a conductive fracture, which must lie within mesh.size.
+  // Injections go into the nearest node of a conductive fracture, which must lie within mesh.size. At a
+  // vertex with several branch nodes, a [[fracture]]'s node goes before a path's (a starter notch).
   for (std::size_t i = 0; i < s.injections.size(); ++i) {
     const Point at = s.injections[i].at;
     std::int32_t best = -1;
     double bd = 1e300;
+    bool best_natural = false;
     for (std::int32_t sg = 0; sg < m.n_fsegs(); ++sg) {
       if (m.frac_flow[m.fseg_fracture[sg]] != static_cast<std::int8_t>(FractureFlow::Conductive)) continue;
+      const bool natural = m.joint_kind[m.fseg_joint[sg]] == static_cast<std::int8_t>(JointKind::Fracture);
       for (int end = 0; end < 2; ++end) {
         const std::int32_t c = m.fseg_node[2 * sg + end], v = m.fnode_vertex[c];
         const double d = std::hypot(m.vx[v] - at.x, m.vy[v] - at.y);
-        if (d < bd) {
+        if (d < bd || (d == bd && natural && !best_natural)) {
           bd = d;
           best = c;
+          best_natural = natural;
         }
       }
     }

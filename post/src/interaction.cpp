@@ -135,6 +135,11 @@ std::vector<InteractionRow> classify_interactions(const InteractionInput& in) {
     for (const int j : own)
       for (const int v : {in.joints[j].a, in.joints[j].b})
         if (!on_nf[v]++) verts.push_back(v);
+    // A fracture an injection sits on is the hydraulic fracture's starter, not one it meets: no row.
+    if (std::any_of(in.injection_vertices.begin(), in.injection_vertices.end(), [&](int v) { return on_nf[v] != 0; })) {
+      for (const int v : verts) on_nf[v] = 0;
+      continue;
+    }
     const Line line = fit_line(in, verts);
     auto touches = [&](int j) { return on_nf[in.joints[j].a] || on_nf[in.joints[j].b]; };
 

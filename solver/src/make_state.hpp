@@ -1,5 +1,6 @@
 // Allocation of a run's state: only the modules the scene switches on hold arrays (state.hpp).
 #pragma once
+#include <algorithm>
 #include <vector>
 
 #include "error.hpp"
@@ -61,13 +62,23 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
 }
 
 /// Growth starts from a notch: the fracture-path joints at each injection node are broken at t = 0.
+/// With growth anywhere, an injection on a [[fracture]] (a starter: a perforation, a notch) starts from
+/// that fracture alone, so the rock joints around its node stay intact.
 inline void notch_injections(const Model& m, MechanicsSetup& ms) {
+  const bool anywhere = !m.path_tensile.empty() && std::none_of(m.joint_kind.begin(), m.joint_kind.end(), [](std::int8_t k) {
+    return k == static_cast<std::int8_t>(JointKind::Intact);
+  });
   std::vector<idx> at;  // the injection nodes, and every branch node of a junction they belong to
   const std::vector<idx> junction = m.fnode_junction();
   for (idx c : m.inj_node) {
     const idx jj = junction[c];
-    if (jj < 0) at.push_back(c);
-    else at.insert(at.end(), m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
+    std::vector<idx> here;
+    if (jj < 0) here.push_back(c);
+    else here.assign(m.fjunc_node.begin() + m.fjunc_begin[jj], m.fjunc_node.begin() + m.fjunc_begin[jj + 1]);
+    bool on_fracture = false;  // the injection's own node (where its fluid goes) is on a [[fracture]]
+    for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k)
+      on_fracture |= m.joint_kind[m.fseg_joint[m.fnode_seg[k]]] == static_cast<std::int8_t>(JointKind::Fracture);
+    if (!(anywhere && on_fracture)) at.insert(at.end(), here.begin(), here.end());
   }
   for (idx c : at)
     for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) {

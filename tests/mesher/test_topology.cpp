@@ -403,3 +403,17 @@ TEST(TopologyGeometry, GrowthAnywhereMakesEveryRockJointAGrowthSegmentWithTheRoc
   EXPECT_GT(m.n_rule_junctions(), 0);
   EXPECT_NO_THROW(hfdem::validate_model(m, "growth"));
 }
+
+TEST(TopologyGeometry, GrowthAnywhereInjectsIntoTheStarterFractureNotARockBranch) {
+  // An injection on a [[fracture]] vertex where rock branches also meet goes into the fracture's own node.
+  const std::string scene =
+      "[domain]\nrectangle = [-3.0, -2.0, 3.0, 2.0]\n[mesh]\nsize = 0.25\nfracture_size = 0.05\n[physics]\n"
+      "fracture_flow = true\nmechanics = true\nfracturing = true\n[mechanics]\ngrowth = \"anywhere\"\n" +
+      fracture_toml({-0.25, 0.0, 0.25, 0.0}) + "[[injection]]\nat = [0.0, 0.0]\nrate = 1e-4\n";
+  const Model m = build(scene).model;
+  ASSERT_EQ(m.inj_node.size(), 1u);
+  const std::int32_t c = m.inj_node[0];
+  EXPECT_GT(m.fnode_seg_begin[c + 1] - m.fnode_seg_begin[c], 0);
+  for (std::int32_t k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k)
+    EXPECT_EQ(m.joint_kind[m.fseg_joint[m.fnode_seg[k]]], static_cast<std::int8_t>(JointKind::Fracture));
+}

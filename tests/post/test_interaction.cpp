@@ -179,6 +179,17 @@ TEST(PostInteraction, NoneWhenTheHydraulicFractureNeverTouches) {
   EXPECT_NEAR(r1.contact_x, 5 * l.step, 1e-12);  // the joint at (5, 3) joins only along fracture 1
 }
 
+TEST(PostInteraction, AStarterFractureAtTheInjectionHasNoRow) {
+  Lattice l(0.125, 2);  // fracture 1: a notch through the injection point, the crack's starter
+  l.fracture(1, -11, 0, -10, 0, 9e6);
+  l.fracture(1, -12, 0, -11, 0, 9e6);
+  l.far_chain(0, 3, 1.1);
+  const std::vector<InteractionRow> rows = classify_interactions(l.in);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].fracture, 0);
+  EXPECT_EQ(rows[0].mode, InteractionMode::Crossed);
+}
+
 TEST(PostInteraction, ContactIsTheEarliestBrokenTouchingJoint) {
   Lattice l;
   // A second branch from (-1, 0) up to (-1, 3) and onto the fracture, broken earlier (0.5 s).

@@ -479,11 +479,10 @@ TEST(Coupling, FractureFlowThatWouldNeedTooManySubstepsStopsWithAMessage) {
   }
 }
 
-TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInjectedFluid) {
-  // mechanics.growth = "anywhere", no declared path: every rock joint is a dormant segment until it breaks.
-  // The injection notches the joints around its node; cracks must grow beyond the notch, carry fluid
-  // only where broken, and the fracture nodes must hold exactly Q t (impermeable rock, closed edges).
-  // Real rock density, the default damping and water's bulk modulus (the fixture's speed knobs undone).
+namespace {
+/// The growth scene without its path, growing anywhere at real rock density, the default damping and
+/// water's bulk modulus (the fixture's speed knobs undone); `extra` is inserted before the injection.
+std::string anywhere_scene(const std::string& extra) {
   std::string s = growth_scene("0.25", "2.2e9");
   s.replace(s.find("density = 2.7e5"), 15, "density = 2700.0");
   s.erase(s.find("mass_damping = 200.0\n"), 21);
@@ -491,7 +490,17 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
   s.replace(s.find("[mechanics]\n"), 12, "[mechanics]\ngrowth = \"anywhere\"\n");
   s.replace(s.find("tensile_strength = 5e6"), 22, "tensile_strength = 0.5e6");
   s.replace(s.find("fracture_energy_I = 1000.0"), 26, "fracture_energy_I = 1.0");
-  s += "fracture_flow = \"implicit\"\n";
+  s.insert(s.find("[[injection]]"), extra);
+  return s + "fracture_flow = \"implicit\"\n";
+}
+}  // namespace
+
+TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInjectedFluid) {
+  // mechanics.growth = "anywhere", no declared path: every rock joint is a dormant segment until it breaks.
+  // The injection notches the joints around its node; cracks must grow beyond the notch, carry fluid
+  // only where broken, and the fracture nodes must hold exactly Q t (impermeable rock, closed edges).
+  // Real rock density, the default damping and water's bulk modulus (the fixture's speed knobs undone).
+  const std::string s = anywhere_scene("");
   const Model m = test::model_from_scene(s);
   int rock_path = 0;
   for (idx j = 0; j < m.n_joints(); ++j) rock_path += m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Path);
@@ -530,4 +539,41 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
       EXPECT_GT(broken, notch + 4) << "no crack grew beyond the notch";
     }
   }
+}
+
+TEST(Coupling, GrowthAnywhereFromAStarterFractureLeavesTheRockAroundTheInjectionIntact) {
+  // An injection on a [[fracture]] (a notch 0.5 m long along x) starts from it: no rock joint is broken
+  // at t = 0, and the crack grows from the starter's two tips, fluid held exactly.
+  std::string s = anywhere_scene("[[fracture]]\nfrom = [-0.25, 0.0]\nto = [0.25, 0.0]\naperture = 1.0e-5\n");
+  s.erase(s.find("fracture_size = 0.05\n"), 21);  // the starter meshed at the rock's size
+  const Model m = test::model_from_scene(s);
+  const std::string dir = test::temp_dir();
+  const RunOptions o = test::written_model(m, dir);
+  run_cpu(m, o);
+  const long long n = test::output_count(o.results_path);
+  ASSERT_EQ(n, 5);
+  const auto rock_broken = [&](long long i) {
+    const auto d = test::output_field(o.results_path, i, schema::kDamage);
+    std::vector<idx> b;
+    for (idx j = 0; j < m.n_joints(); ++j)
+      if (m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Path) && d[j] >= 1) b.push_back(j);
+    return b;
+  };
+  EXPECT_TRUE(rock_broken(0).empty()) << "rock joints notched at the starter's injection";
+  double v0 = 0;
+  for (double f : test::output_field(o.results_path, 0, schema::kFractureFluid)) v0 += f;
+  double held = 0;
+  for (double f : test::output_field(o.results_path, n - 1, schema::kFractureFluid)) held += f;
+  const double injected = 1e-4 * test::output_time(o.results_path, n - 1);
+  EXPECT_NEAR(held - v0, injected, 1e-6 * injected) << "held " << held << " at first " << v0;
+  int left = 0, right = 0;
+  for (idx j : rock_broken(n - 1)) {
+    const idx e = m.joint_tri[2 * j], k = m.joint_edge[2 * j];
+    const double x = 0.5 * (m.vx[m.tri_vertex[3 * e + k]] + m.vx[m.tri_vertex[3 * e + (k + 1) % 3]]);
+    left += x < -0.25;
+    right += x > 0.25;
+  }
+  std::printf("growth from a starter: %d rock joints broken left of it, %d right\n", left, right);
+  EXPECT_GT(left, 0);
+  EXPECT_GT(right, 0);
 }
