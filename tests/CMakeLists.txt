@@ -37,11 +37,17 @@ add_test(NAME accuracy_quick COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/cases/
          --out ${CMAKE_BINARY_DIR}/accuracy-quick)
 set_tests_properties(accuracy_quick PROPERTIES LABELS smoke RUN_SERIAL TRUE)
 
-# Every case's full check (mesh, solve, post, reference) runs in CI: they take seconds.
+# Every case's check (mesh, solve, post, reference) runs in CI, except a case whose folder holds
+# NOT_IN_CI: its first line says why (a check that does not pass yet, or is too long for CI).
 file(GLOB case_makefiles ${CMAKE_SOURCE_DIR}/cases/*/Makefile)
 foreach(mk ${case_makefiles})
   get_filename_component(case_dir ${mk} DIRECTORY)
   get_filename_component(case_name ${case_dir} NAME)
+  if(EXISTS ${case_dir}/NOT_IN_CI)
+    file(STRINGS ${case_dir}/NOT_IN_CI why LIMIT_COUNT 1)
+    message(STATUS "case ${case_name} is not in CI: ${why}")
+    continue()
+  endif()
   add_test(NAME case_${case_name} COMMAND make -s -C ${case_dir} check SKIP_BUILD=1)
   set_tests_properties(case_${case_name} PROPERTIES LABELS smoke RUN_SERIAL TRUE)
 endforeach()

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""Pictures of an hf-nf case from its results files (out/*-results.h5): broken joints coloured by break
+time, apertures and fracture pressure, at the contact with the first natural fracture and at the end;
+with --frames, one PNG per output of the finest run (out/frames/, for an animation)."""
+import argparse
+import csv
+import glob
+import os
+import sys
+
+import h5py
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+
+class Run:
+    def __init__(self, path):
+        self.path = path
+        self.f = h5py.File(path, "r")
+        m = self.f["model"]
+        x, y = m["vertices/x"][:], m["vertices/y"][:]
+        tv = m["triangles/vertex"][:].reshape(-1, 3)
+        jt, je = m["joints/triangle"][:].reshape(-1, 2), m["joints/edge"][:].reshape(-1, 2)
+        a, b = tv[jt[:, 0], je[:, 0]], tv[jt[:, 0], (je[:, 0] + 1) % 3]
+        self.seg = np.stack([np.stack([x[a], y[a]], 1), np.stack([x[b], y[b]], 1)], 1)
+        self.kind = m["joints/kind"][:]
+        self.fseg_joint = m["fracture_segments/joint"][:]
+        self.fnode_xy = np.stack([x[m["fracture_nodes/vertex"][:]], y[m["fracture_nodes/vertex"][:]]], 1)
+        self.keys = sorted(self.f["series"].keys())
+        self.times = [float(self.f["series"][k].attrs["time"]) for k in self.keys]
+        self.box = (x.min(), x.max(), y.min(), y.max())
+
+    def field(self, i, name):
+        return self.f["series"][self.keys[i]][name][:]
+
+    def draw(self, i, path):
+        d, bt = self.field(i, "damage"), self.field(i, "break_time")
+        ap = np.zeros(len(self.kind))
+        ap[self.fseg_joint] = self.field(i, "aperture")
+        p = self.field(i, "fracture_pressure")
+        fig, axs = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
+        nf = self.kind == 1
+        rock = (self.kind != 1) & (d >= 1)
+        for ax in axs:
+            ax.add_collection(LineCollection(self.seg[nf], colors="0.55", linewidths=1.2))
+            ax.set_xlim(self.box[0], self.box[1])
+            ax.set_ylim(self.box[2], self.box[3])
+            ax.set_aspect("equal")
+            ax.set_xlabel("x [m]")
+        axs[0].set_ylabel("y [m]")
+        if rock.any():
+            lc = LineCollection(self.seg[rock], array=bt[rock], cmap="viridis", linewidths=2)
+            axs[0].add_collection(lc)
+            fig.colorbar(lc, ax=axs[0], label="break time [s]", shrink=0.8)
+        axs[0].set_title("broken rock joints (grey: natural fractures)")
+        wet = ap > 0
+        if wet.any():
+            lc = LineCollection(self.seg[wet], array=ap[wet] * 1e3, cmap="magma_r", linewidths=2.5)
+            axs[1].add_collection(lc)
+            fig.colorbar(lc, ax=axs[1], label="aperture [mm]", shrink=0.8)
+        axs[1].set_title("aperture")
+        fl = self.field(i, "fracture_fluid") if "fracture_fluid" in self.f["series"][self.keys[i]] else p
+        on = (fl > 0) & (p > 0)
+        if on.any():
+            sc = axs[2].scatter(self.fnode_xy[on, 0], self.fnode_xy[on, 1], c=p[on] / 1e6, s=6, cmap="plasma")
+            fig.colorbar(sc, ax=axs[2], label="fracture pressure [MPa]", shrink=0.8)
+        axs[2].set_title("fluid pressure")
+        fig.suptitle("%s, t = %.4g s" % (os.path.basename(self.path).replace("-results.h5", ""), self.times[i]))
+        fig.savefig(path + ".tmp.png", dpi=90)
+        plt.close(fig)
+        os.replace(path + ".tmp.png", path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--case", required=True)
+    ap.add_argument("--frames", action="store_true")
+    a = ap.parse_args()
+    out = os.path.join(os.path.abspath(a.case), "out")
+    runs = sorted(glob.glob(os.path.join(out, "*-results.h5")))
+    if not runs:
+        sys.exit("hf-nf figures: no results in %s (run `make` or `make full` first)" % out)
+    if a.frames:
+        finest = min(runs, key=lambda r: float(r.rsplit("-h", 1)[1].split("-")[0]))
+        r = Run(finest)
+        os.makedirs(os.path.join(out, "frames"), exist_ok=True)
+        for i in range(len(r.keys)):
+            r.draw(i, os.path.join(out, "frames", "frame-%04d.png" % i))
+        print("hf-nf figures: %d frames of %s in %s/frames" % (len(r.keys), os.path.basename(finest), out))
+        return
+    for path in runs:
+        r = Run(path)
+        stem = path[: -len("-results.h5")]
+        contact = [float(w["contact_time"]) for w in csv.DictReader(open(stem + "-interaction.csv")) if w["contact_time"]] \
+            if os.path.exists(stem + "-interaction.csv") else []
+        if contact:
+            i = int(np.argmin([abs(t - min(contact)) for t in r.times]))
+            r.draw(i, stem + "-contact.png")
+        r.draw(len(r.keys) - 1, stem + "-end.png")
+        print("hf-nf figures: %s-{contact,end}.png" % os.path.basename(stem))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,43 @@
+# Shared targets of cases/hf-nf-30, -60, -90 and -stress (their Makefiles set EXPECT and, for the
+# stress case, STRESS_Y), run by cases/hfnf/run.py:
+#   make               = check: scene.toml at CHECK_SIZES on the CPU
+#   make full          both meshes (h and h/2: FULL_SIZES, h of the scene's last [[mesh.refine]] box),
+#                      on the GPU (BACKEND=cpu to run it here)
+#   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib)
+#   make movie         out/frames/*.png, one per output of the finest run, for an animation
+#   make clean
+# BIN=DIR runs the tools from DIR (default ROOT/build/bin); THREADS=N sets the solver's threads.
+HERE := $(CURDIR)
+ROOT := $(abspath $(HERE)/../..)
+PY ?= /usr/bin/python3
+BIN ?= $(ROOT)/build/bin
+THREADS ?=
+BACKEND ?= cuda
+CHECK_SIZES ?= 0.005
+FULL_SIZES ?= 0.005,0.0025
+STRESS_Y ?=
+RUN = $(PY) $(ROOT)/cases/hfnf/run.py --case $(HERE) --bin "$(BIN)" --threads "$(THREADS)" --expect $(EXPECT) \
+      $(if $(STRESS_Y),--stress-y $(STRESS_Y))
+
+.PHONY: all check smoke full figures movie build clean
+
+all: check
+
+include $(ROOT)/cases/build.mk
+
+check: build
+	$(RUN) --sizes $(CHECK_SIZES) --backend cpu
+
+smoke: check
+
+full: build
+	$(RUN) --sizes $(FULL_SIZES) --backend $(BACKEND)
+
+figures: build
+	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE)
+
+movie: build
+	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE) --frames
+
+clean:
+	rm -rf $(HERE)/out

@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Hydraulic fracture meeting two natural fractures (paper 4.5, SPEC hf-nf-*): mesh, solve and
+`hfdem-post interaction` at each element size (and each in-situ stress of hf-nf-stress), a summary table,
+and the check of the interaction modes (and offsets) against the crossing criteria (README.md)."""
+import argparse
+import csv
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+
+def scene_value(text, table, key, default=None):
+    """A number from a TOML table of the scene (first `key = v` after `[table]` or `[[table]]`)."""
+    m = re.search(r"^\[\[?%s\]\]?\s*$(.*?)^%s\s*=\s*([-+0-9.eE]+)" % (re.escape(table), key), text, re.M | re.S)
+    if not m:
+        if default is not None:
+            return default
+        sys.exit("hf-nf: the scene has no %s.%s" % (table, key))
+    return float(m.group(2))
+
+
+def natural_fractures(text):
+    """(from, to) of each [[fracture]] that is not the starter (the one through the injection)."""
+    inj = [float(v) for v in re.search(r"^\[\[injection\]\]\s*\nat\s*=\s*\[([^\]]*)\]", text, re.M).group(1).split(",")]
+    out = []
+    for m in re.finditer(r"^\[\[fracture\]\]\s*\nfrom\s*=\s*\[([^\]]*)\]\s*\nto\s*=\s*\[([^\]]*)\]", text, re.M):
+        a = [float(v) for v in m.group(1).split(",")]
+        b = [float(v) for v in m.group(2).split(",")]
+        ux, uy = b[0] - a[0], b[1] - a[1]
+        ln = math.hypot(ux, uy)
+        cross = abs(ux * (inj[1] - a[1]) - uy * (inj[0] - a[0])) / ln
+        along = ((inj[0] - a[0]) * ux + (inj[1] - a[1]) * uy) / ln
+        if not (cross < 1e-9 and -1e-9 <= along <= ln + 1e-9):
+            out.append((a, b))
+    return out
+
+
+def criteria(text, sx, sy):
+    """Renshaw-Pollard (orthogonal) and the NF's stability under the in-situ stress alone, per NF angle."""
+    t0 = scene_value(text, "rock", "tensile_strength")
+    lines = []
+    for (a, b) in natural_fractures(text)[:1]:
+        th = math.atan2(b[1] - a[1], b[0] - a[0])
+        phi = scene_value(text, "fracture", "friction_angle", scene_value(text, "rock", "friction_angle", 30.0))
+        mu = math.tan(math.radians(phi))
+        sn = sx * math.sin(th) ** 2 + sy * math.cos(th) ** 2   # normal stress on the NF (compressive)
+        tau = abs((sx - sy) * math.sin(th) * math.cos(th))
+        deg = math.degrees(th) % 180
+        lines.append("NF at %.0f deg: in-situ sigma_n %.2f MPa, tau %.2f MPa: tau/sigma_n %.3f against tan(phi) %.3f (%s)" % (
+            deg, sn / 1e6, tau / 1e6, tau / sn, mu, "stable" if tau / sn < mu else "slides under the in-situ stress alone"))
+        if abs(deg - 90) < 1e-6:
+            lhs, rhs = sn / (t0 + sy), (1 + 1 / mu) / 3
+            lines.append("Renshaw-Pollard: sigma_H/(T0 + sigma_h) = %.3f against (1 + 1/mu)/3 = %.3f: %s (margin %.2f)" % (
+                lhs, rhs, "crossing" if lhs > rhs else "no crossing", lhs / rhs))
+    return lines
+
+
+def run(cmd, log, name):
+    t0 = time.time()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    log.write("$ " + " ".join(cmd) + "\n" + r.stdout + r.stderr)
+    log.flush()
+    if r.returncode != 0:
+        sys.exit("%s: %s failed (exit %d): %s" % (name, os.path.basename(cmd[0]), r.returncode,
+                                                   " ".join(r.stderr.strip().splitlines()[-1:])))
+    return time.time() - t0, r.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--case", required=True)
+    ap.add_argument("--scene", default="scene.toml")
+    ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin"))
+    ap.add_argument("--sizes", default="", help="element sizes of the scene's first [[mesh.refine]] box, comma separated")
+    ap.add_argument("--stress-y", default="", help="in_situ_stress.y values [Pa] (hf-nf-stress)")
+    ap.add_argument("--expect", required=True, choices=["crossed", "not-crossed", "offset-falls"])
+    ap.add_argument("--threads", default="")
+    ap.add_argument("--backend", default="cpu")
+    a = ap.parse_args()
+    case = os.path.abspath(a.case)
+    name = os.path.basename(case)
+    out = os.path.join(case, "out")
+    os.makedirs(out, exist_ok=True)
+    scene_path = os.path.join(case, a.scene)
+    text = open(scene_path).read()
+    # h: the element size of the last [[mesh.refine]] box (along the crack's expected line); the first
+    # box (the band around it) gets 2h.
+    boxes = re.findall(r"^\[\[mesh\.refine\]\]\s*\nbox\s*=.*\nsize\s*=\s*([-+0-9.eE]+)", text, re.M)
+    if len(boxes) != 2:
+        sys.exit("hf-nf: %s: expected two [[mesh.refine]] boxes (the band, then the line), got %d" % (scene_path, len(boxes)))
+    sizes = [float(s) for s in a.sizes.split(",") if s] or [float(boxes[1])]
+    sx0, sy0 = scene_value(text, "in_situ_stress", "x"), scene_value(text, "in_situ_stress", "y")
+    stresses = [float(s) for s in a.stress_y.split(",") if s] or [sy0]
+    nfs = natural_fractures(text)
+    angle = math.degrees(math.atan2(nfs[0][1][1] - nfs[0][0][1], nfs[0][1][0] - nfs[0][0][0])) % 180
+    for ln in criteria(text, sx0, stresses[0]):
+        print("%s: %s" % (name, ln))
+    log = open(os.path.join(out, "run.log"), "w")
+    rows = []
+    for sy in stresses:
+        for h in sizes:
+            stem = "%s-sy%g-h%g" % (os.path.splitext(a.scene)[0], sy / 1e6, h)
+            model, results = os.path.join(out, stem + "-model.h5"), os.path.join(out, stem + "-results.h5")
+            sets = ["--set", "mesh.refine[0].size=%r" % (2 * h), "--set", "mesh.refine[1].size=%r" % h,
+                    "--set", "in_situ_stress.y=%r" % sy]
+            tm, _ = run([os.path.join(a.bin, "hfdem-mesh"), scene_path, "-o", model, "--quiet"] + sets, log, name)
+            cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--backend", a.backend, "--no-progress"]
+            if a.threads:
+                cmd += ["--threads", a.threads]
+            ts, _ = run(cmd, log, name)
+            csv_path = os.path.join(out, stem + "-interaction.csv")
+            run([os.path.join(a.bin, "hfdem-post"), "interaction", results, "-o", csv_path], log, name)
+            run([os.path.join(a.bin, "hfdem-post"), "fractures", results, "-o", os.path.join(out, stem + "-fractures.csv")], log, name)
+            for r in csv.DictReader(open(csv_path)):
+                rows.append({"case": name, "angle": "%.0f" % angle, "sigma_x": sx0, "sigma_y": sy,
+                             "stress_difference": sx0 - sy, "h": h, "fracture": r["fracture"], "mode": r["mode"],
+                             "offset": r["offset"], "contact_time": r["contact_time"], "branch": r["branch"],
+                             "mesh_s": "%.2f" % tm, "solve_s": "%.2f" % ts})
+                print("%s: sigma_y %g MPa, h %g: fracture %s %s, offset %s m, contact at %s s (solve %.0f s)" % (
+                    name, sy / 1e6, h, r["fracture"], r["mode"], r["offset"] or "-", r["contact_time"] or "-", ts))
+    with open(os.path.join(out, "summary.csv.tmp"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(os.path.join(out, "summary.csv.tmp"), os.path.join(out, "summary.csv"))
+    sys.exit(check(name, a.expect, rows, sizes, stresses))
+
+
+def check(name, expect, rows, sizes, stresses):
+    """0 when the modes (and offsets) hold; else the failure line."""
+    met = [r for r in rows if r["mode"] != "none"]
+    if not met:
+        return "%s: FAILED: the hydraulic fracture met no natural fracture" % name
+    for sy in stresses:  # a mode counts only where every mesh gives it
+        for f in sorted({r["fracture"] for r in rows}):
+            modes = {r["h"]: r["mode"] for r in rows if r["sigma_y"] == sy and r["fracture"] == f}
+            if len(set(modes.values())) > 1:
+                return "%s: FAILED: fracture %s at sigma_y %g MPa: the meshes disagree (%s)" % (
+                    name, f, sy / 1e6, ", ".join("h %g: %s" % kv for kv in sorted(modes.items())))
+    if expect == "crossed":
+        bad = [r for r in met if r["mode"] != "crossed"]
+        if bad or len(met) < len(rows):
+            r = (bad or [x for x in rows if x["mode"] == "none"])[0]
+            return "%s: FAILED: fracture %s (h %g) is %s, expected crossed (Renshaw-Pollard)" % (name, r["fracture"], r["h"], r["mode"])
+    elif expect == "not-crossed":
+        bad = [r for r in met if r["mode"] == "crossed"]
+        if bad:
+            return "%s: FAILED: fracture %s (h %g) is crossed, expected not (Gu-Weng)" % (name, bad[0]["fracture"], bad[0]["h"])
+    else:  # the offset does not increase as sigma_x - sigma_y grows; the largest difference beats the smallest by 2h
+        for h in sizes:
+            off = []
+            for sy in stresses:
+                vals = [float(r["offset"]) if r["offset"] else (0.0 if r["mode"] == "crossed" else float("nan"))
+                        for r in rows if r["h"] == h and r["sigma_y"] == sy and r["mode"] != "none"]
+                if not vals or any(math.isnan(v) for v in vals):
+                    return "%s: FAILED: at sigma_y %g MPa, h %g no offset (modes %s)" % (
+                        name, sy / 1e6, h, [r["mode"] for r in rows if r["h"] == h and r["sigma_y"] == sy])
+                off.append((rows[0]["sigma_x"] - sy, sum(vals) / len(vals)))
+            off.sort()
+            for (d0, o0), (d1, o1) in zip(off, off[1:]):
+                if o1 > o0 + 1e-9:
+                    return "%s: FAILED: h %g: the offset grows from %.3f to %.3f m as sigma_x - sigma_y goes %g -> %g MPa" % (
+                        name, h, o0, o1, d0 / 1e6, d1 / 1e6)
+            if not off[-1][1] < off[0][1] - 2 * h:
+                return "%s: FAILED: h %g: offset %.3f m at the largest difference, not 2h below %.3f m at the smallest" % (
+                    name, h, off[-1][1], off[0][1])
+    print("%s: check passed (%s)" % (name, expect))
+    return 0
+
+
+if __name__ == "__main__":
+    main()
