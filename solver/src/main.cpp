@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -36,7 +37,7 @@ bool known_field(const std::string& f) {
   using namespace schema;
   for (const char* k : {kPorePressure, kFracturePressure, kDisplacementX, kDisplacementY, kVelocityX, kVelocityY,
                         kStressXX, kStressYY, kStressXY, kDamage, kBreakTime, kBreakMode, kSlip, kJointWork, kJointShift,
-                        kAperture, kFractureFluid, kBoundaryForce, kQuasiStatic})
+                        kAperture, kFractureFluid, kBoundaryForce, kQuasiStatic, kEnergyState})
     if (f == k) return true;
   return false;
 }
@@ -127,6 +128,9 @@ int main(int argc, char** argv) {
     if (!o.quiet) {
       std::fprintf(stderr, "hfdem-solve: %s (%s): %lld steps to t = %.6g s, %d outputs -> %s\n", r.status.c_str(),
                    r.route.c_str(), r.steps, r.time, r.outputs, o.results_path.c_str());
+      if (!std::isnan(r.energy_balance_error))
+        std::fprintf(stderr, "hfdem-solve: energy balance: work in and energy held, moving or dissipated differ by %.3g %%\n",
+                     100 * r.energy_balance_error);
       std::fprintf(stderr, "hfdem-solve: wall time per module:");
       for (const auto& [k, v] : r.module_seconds) std::fprintf(stderr, " %s %.3f s;", k.c_str(), v);
       struct rusage ru {};

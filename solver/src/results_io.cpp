@@ -150,7 +150,8 @@ Model read_restart(const std::string& path, RunOptions& o) {
   o.restart_step = h5::get_int(g.id(), "step", where);
   o.restart_next_output = h5::get_double(g.id(), "next_output", where);
   for (const char* fld : {kPorePressure, kFracturePressure, kDisplacementX, kDisplacementY, kVelocityX, kVelocityY,
-                          kDamage, kBreakTime, kBreakMode, kSlip, kJointWork, kJointShift, kFractureFluid, kQuasiStatic})
+                          kDamage, kBreakTime, kBreakMode, kSlip, kJointWork, kJointShift, kFractureFluid, kQuasiStatic,
+                          kEnergyState, kEnergyTriangles, kEnergyJoints})
     if (h5::exists(g.id(), fld)) o.restart_fields[fld] = h5::read<double>(g.id(), fld, where);
   return m;
 }

@@ -248,6 +248,7 @@ void finish(Run<B>& r, detail::Clock::time_point t_start) {
     if (!std::isnan(md->critical_dt())) rep.critical_dt[md->name()] = md->critical_dt();
   }
   nums.insert(r.extra.begin(), r.extra.end());
+  if (nums.count("energy_balance_error")) rep.energy_balance_error = nums["energy_balance_error"];
   for (const auto& [k, v] : rep.module_seconds) nums["wall_" + k] = v;
   for (const auto& [k, v] : rep.critical_dt) nums["critical_dt_" + k] = v;
   r.out.finish(nums, {{"status", rep.status}, {"backend", B::name}, {"route", rep.route}});

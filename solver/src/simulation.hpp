@@ -1,5 +1,6 @@
 // One run of hfdem-solve on a backend: builds the modules the scene asks for and advances them.
 #pragma once
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -38,6 +39,7 @@ struct RunReport {
   double dt = 0;
   int outputs = 0;
   std::string route;  // "explicit" or the steady solver's method
+  double energy_balance_error = NAN;  // mechanics: the solid's energy balance at the end (docs/numerics.md)
 };
 
 /// Runs the model on one backend (the switch at the top; templates below, in run.hpp).

@@ -522,6 +522,23 @@ TEST(MechanicsModule, TensionBarBreaksAtTheStrengthAndDissipatesTheFractureEnerg
   EXPECT_EQ(other, 0.0);
   EXPECT_NEAR(peak, ft, 0.05 * ft);
   EXPECT_NEAR(work, g1 * crack, 0.1 * g1 * crack);
+
+  // The energy balance across the break: stopped while the path's joints soften and break, and at the end.
+  const double steps = test::summary_value(o.results_path, "steps");
+  RunOptions mid = o;
+  mid.results_path = dir + "/mid.h5";
+  mid.max_steps = static_cast<long long>(steps * 0.0202 / 0.03);
+  run_cpu(m, mid);
+  for (const std::string& r : {mid.results_path, o.results_path}) {
+    const double err = test::summary_value(r, "energy_balance_error");
+    std::printf("tension bar energy at t = %.4g s: external work %.5g, stored %.4g, kinetic %.4g, dissipated %.5g J/m "
+                "(joint work %.4g): balance error %.3f%%\n",
+                test::summary_value(r, "time"), test::summary_value(r, "external_work"),
+                test::summary_value(r, "stored_energy"), test::summary_value(r, "kinetic_energy"),
+                test::summary_value(r, "dissipated_energy"), test::summary_value(r, "joint_work"), 100 * err);
+    EXPECT_LT(err, 0.01) << r;
+  }
+  EXPECT_GT(test::summary_value(mid.results_path, "joint_work"), 0.5 * g1 * h);  // the stop fell inside the break
 }
 
 namespace {
@@ -709,6 +726,28 @@ TEST(MechanicsModule, QuasiStaticDefaultSettlesASuddenlyLoadedBlockWithinTwoPeri
   for (std::size_t i = at(d, 1.5 * T1); i < d.uy.size(); ++i) swing = std::fmax(swing, std::fabs(d.uy[i] / settled - 1));
   std::printf("block, dynamic: largest departure from the settled value between 1.5 and 2.5 T1: %.0f%%\n", 100 * swing);
   EXPECT_GT(swing, 0.1);
+}
+
+TEST(MechanicsModule, EnergyBalanceOfASuddenlyLoadedBlockClosesInEveryRegime) {
+  // Work of the top traction = strain (with the joints) + kinetic + dissipated, within 1 % (docs/numerics.md).
+  const double t1 = 4 * 2.0 / std::sqrt(10e9 / (2500 * (1 - 0.25 * 0.25)));  // the axial mode's period
+  struct Case {
+    const char* name;
+    const char* mechanics;
+  };
+  for (const Case& c : {Case{"quasi-static", ""}, Case{"dynamic", "regime = \"dynamic\"\n"},
+                        Case{"dynamic, undamped", "regime = \"dynamic\"\ndamping = 0.0\n"}}) {
+    const LoadedBlock q = load_block(c.mechanics, 8 * t1, 2 * t1);
+    const double w = test::summary_value(q.results, "external_work"), u = test::summary_value(q.results, "stored_energy");
+    const double k = test::summary_value(q.results, "kinetic_energy"), d = test::summary_value(q.results, "dissipated_energy");
+    const double err = test::summary_value(q.results, "energy_balance_error");
+    std::printf("block, %s, 8 T1: external work %.6g J/m = stored %.6g + kinetic %.4g + dissipated %.5g; balance error "
+                "%.3f%%\n", c.name, w, u, k, d, 100 * err);
+    EXPECT_LT(err, 0.01) << c.name;
+    EXPECT_NEAR(err, std::fabs(w - u - k - d) / std::fmax(w, u + k + d), 1e-12) << c.name;
+    if (c.mechanics[0] == 0) EXPECT_NEAR(w, 2 * u, 0.01 * w);  // settled: a sudden load does twice the work held
+    if (std::string(c.name) == "dynamic, undamped") EXPECT_LT(d, 0.01 * w);
+  }
 }
 
 TEST(MechanicsModule, JointsAtAVertexOfMoreThanSixteenCornersStayExplicitAndTheRunHolds) {

@@ -123,6 +123,7 @@ TEST(Restart, QuasiStaticMechanicsContinuesBitwiseWithItsAdaptiveDamping) {
   EXPECT_EQ(last(b.results_path, schema::kDisplacementY), last(o.results_path, schema::kDisplacementY));
   EXPECT_EQ(last(b.results_path, schema::kVelocityX), last(o.results_path, schema::kVelocityX));
   EXPECT_EQ(last(b.results_path, schema::kQuasiStatic), last(o.results_path, schema::kQuasiStatic));
+  EXPECT_EQ(last(b.results_path, schema::kEnergyState), last(o.results_path, schema::kEnergyState));
 }
 
 TEST(Restart, ReleasedImplicitJointsContinueBitwiseFromTheirShifts) {
@@ -149,6 +150,9 @@ TEST(Restart, ReleasedImplicitJointsContinueBitwiseFromTheirShifts) {
   for (double v : shift) shifted += v != 0;
   std::printf("restart point: %zu joints released, %zu broken, %zu nonzero offsets\n", released, broken, shifted);
   EXPECT_GT(shifted, 0u);  // the restart comes after releases
-  for (const char* f : {schema::kDisplacementX, schema::kVelocityY, schema::kDamage, schema::kJointShift})
+  // The energy balance's sums too: the stop fell between two checks, so its per-entity sums went with it.
+  EXPECT_GT(last(r.stopped.results_path, schema::kEnergyTriangles).size(), 0u);
+  for (const char* f : {schema::kDisplacementX, schema::kVelocityY, schema::kDamage, schema::kJointShift,
+                        schema::kEnergyState})
     EXPECT_EQ(last(r.continued.results_path, f), last(r.whole.results_path, f)) << f;
 }

@@ -46,10 +46,11 @@ HFDEM_HD inline void node_edge(const real p[2], const real a[2], const real b[2]
   f[1] = fn * ny + ft * ty;
 }
 
-/// Forces of every candidate pair into its 6 slots (the triangle kernel gathers them).
+/// Forces of every candidate pair into its 6 slots (the triangle kernel gathers them). With `work` (1 per
+/// pair), adds the step's work of the pair's forces at the step's start velocities (penalty and friction).
 template <class B>
 void forces(B, PairView pv, Span<const real> x, Span<const real> y, Span<const real> vx, Span<const real> vy,
-            Span<const real> corner_mass, Params c, real dt) {
+            Span<const real> corner_mass, Params c, real dt, Span<real> work = {}) {
   forall(B{}, pv.count, HFDEM_LAMBDA(idx k) {
     const idx n = pv.node[k], a = pv.e0[k], b = pv.e1[k];
     const real p[2] = {x[n], y[n]}, pa[2] = {x[a], y[a]}, pb[2] = {x[b], y[b]};
@@ -65,6 +66,8 @@ void forces(B, PairView pv, Span<const real> x, Span<const real> y, Span<const r
     pv.force[6 * k + 5] = -s * f[1];
     if (f[0] == 0 && f[1] == 0) {
       for (int i = 2; i < 6; ++i) pv.force[6 * k + i] = 0;
+    } else if (work.size > 0) {
+      work[k] -= dt * (f[0] * (vp[0] - (1 - s) * va[0] - s * vb[0]) + f[1] * (vp[1] - (1 - s) * va[1] - s * vb[1]));
     }
   });
 }

@@ -121,9 +121,12 @@ struct FluidLoad {
   Span<const real> aperture;
 };
 
+/// With `energy` (2 per joint), adds the step's fluid work on the walls (eq 23-24) and the viscous
+/// dissipation of the explicit joints, at the step's start velocities (docs/numerics.md, energy balance).
 template <class B>
 void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const real> vx, Span<const real> vy,
-            Span<const JointMaterial> table, Loading ld, real t, real dt, Span<real> force, FluidLoad fluid = {}) {
+            Span<const JointMaterial> table, Loading ld, real t, real dt, Span<real> force, FluidLoad fluid = {},
+            Span<real> energy = {}) {
   forall(B{}, j.count, HFDEM_LAMBDA(idx k) {
     const idx a0 = j.corner[4 * k], a1 = j.corner[4 * k + 1], b0 = j.corner[4 * k + 2], b1 = j.corner[4 * k + 3];
     // Mid-line of the two faces: tangent t from end 0 (a0, b1) to end 1 (a1, b0), normal n into side 1.
@@ -240,8 +243,13 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     const idx sg = wet && fluid.segment.size > 0 ? fluid.segment[k] : -1;
     const real drag = sg >= 0 && fluid.end_node[2 * k] >= 0 && fluid.end_node[2 * k + 1] >= 0
                           ? 0.25 * fluid.aperture[sg] * (pf[0] - pf[1]) : 0.0;
-    real w = 0;
+    real w = 0, w_fluid = 0, w_visc = 0;
     for (int i = 0; i < 2; ++i) {
+      if (energy.size > 0) {  // pressure p L/2 on the opening rate, drag on both walls' tangential motion
+        const idx c0 = na[i], c1 = nb[i];
+        w_fluid += pf[i] * half * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
+        if (released) w_visc += half * vis * (in[i].rn * in[i].rn + in[i].rt * in[i].rt);
+      }
       // eq 23: the fracture pressure at this end pushes the two faces apart
       const real fx = ((sn[i] - pf[i]) * nx + tau[i] * tx) * half, fy = ((sn[i] - pf[i]) * ny + tau[i] * ty) * half;
       // side 0 node i is na[i]; its partner on side 1 is nb[i] (side 1 node 1 - i)
@@ -252,6 +260,10 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       w += half * (sn_el[i] * in[i].rn + tau_el[i] * in[i].rt);
     }
     j.work[k] += dt * w;
+    if (energy.size > 0) {
+      energy[2 * k] += dt * w_fluid;
+      energy[2 * k + 1] += dt * w_visc;
+    }
   });
 }
 

@@ -47,9 +47,10 @@ HFDEM_HD inline void edge_matrix(const real x[3], const real y[3], real d[4]) {
 /// Cauchy stress of eq 21 from the deformation gradient F = Ds Dm^-1 and the velocity gradient
 /// L = Dv Ds^-1: T = [E/(1+nu) E_d + E/((1+nu)(1-2nu)) E_s + 2 mu D] / sqrt|det F| + initial stress,
 /// with E = (F F^T - I)/2 split into its deviatoric (E_d) and spherical (E_s) parts. A rigid rotation
-/// gives F F^T = I and no stress. Returns det F (<= 0: inverted).
+/// gives F F^T = I and no stress. Returns det F (<= 0: inverted). With `lv`, also the velocity gradient
+/// L (row-major) and `lv[4]` the current area (for the energy balance; computed with or without damping).
 HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], const real vy[3],
-                            const real dm_inv[4], const Material& mat, real s[3]) {
+                            const real dm_inv[4], const Material& mat, real s[3], real* lv = nullptr) {
   real ds[4], f[4];
   edge_matrix(x, y, ds);
   mul2(ds, dm_inv, f);
@@ -62,7 +63,7 @@ HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], 
   real sxx = mat.dev * (exx - sph) + mat.vol * sph;
   real syy = mat.dev * (eyy - sph) + mat.vol * sph;
   real sxy = mat.dev * exy;
-  if (mat.eta > 0 && J > 0) {
+  if ((mat.eta > 0 || lv) && J > 0) {
     real dv[4], dsi[4], l[4];
     dv[0] = vx[1] - vx[0];
     dv[1] = vx[2] - vx[0];
@@ -70,9 +71,18 @@ HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], 
     dv[3] = vy[2] - vy[0];
     inv2(ds, dsi);
     mul2(dv, dsi, l);  // velocity gradient
-    sxx += 2 * mat.eta * l[0];
-    syy += 2 * mat.eta * l[3];
-    sxy += mat.eta * (l[1] + l[2]);
+    if (mat.eta > 0) {
+      sxx += 2 * mat.eta * l[0];
+      syy += 2 * mat.eta * l[3];
+      sxy += mat.eta * (l[1] + l[2]);
+    }
+    if (lv) {
+      for (int k = 0; k < 4; ++k) lv[k] = l[k];
+      lv[4] = 0.5 * det2(ds);
+    }
+  } else if (lv) {
+    for (int k = 0; k < 4; ++k) lv[k] = 0;
+    lv[4] = 0.5 * det2(ds);
   }
   const real scale = 1 / sqrt(fabs(J));
   s[0] = sxx * scale + mat.sxx0;
@@ -152,12 +162,20 @@ HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
   s[1] -= pl.alpha * p;
 }
 
+/// Energy the triangles' forces exchange over one step, per triangle (3 per triangle, summed over the
+/// steps until the module reduces them): external work (loads, gravity, constraints), pore-fluid work
+/// (eq 25) and dissipation (viscous eq 21, mass damping). Empty: not accumulated.
+enum EnergySlot : int { kExternal = 0, kPoreFluid = 1, kDissipated = 2 };
+
 /// One explicit step of every triangle: forces from eq 21-22, the joint forces gathered from their
 /// per-joint buffer (8 per joint: side 0 node 0, node 1, side 1 node 0, node 1), external loads,
-/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners.
+/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners. With `energy` (3 per
+/// triangle), adds the step's work of each force family: the powers at the step's start velocities, a
+/// constrained component's at the mean of its velocities before and after (docs/numerics.md, energy balance).
 template <class B>
 void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, ContactGather cg, PoreLoad pl,
-          Material mat, real gy, real mass_damping, real t_now, real dt) {
+          Material mat, real gy, real mass_damping, real t_now, real dt, Span<real> energy = {}) {
+  const bool acc = energy.size > 0;
   forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
     real x[3], y[3], vx[3], vy[3], s[3], fx[3], fy[3];
     for (int m = 0; m < 3; ++m) {
@@ -168,7 +186,19 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
     }
     real dmi[4];
     for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    stress(x, y, vx, vy, dmi, mat, s);
+    real lv[5];
+    stress(x, y, vx, vy, dmi, mat, s, acc ? lv : nullptr);
+    real w_ext = 0, w_pore = 0, w_diss = 0;
+    if (acc) {  // viscous power a 2 mu D:D / sqrt J (eq 21), pore power a alpha p tr D (eq 25)
+      const real a = lv[4], J = a * 2 * (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
+      if (mat.eta > 0 && J > 0)
+        w_diss = dt * a / sqrt(J) * mat.eta * (2 * (lv[0] * lv[0] + lv[3] * lv[3]) + (lv[1] + lv[2]) * (lv[1] + lv[2]));
+      if (pl.pressure.size > 0) {
+        const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
+                        pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
+        w_pore = dt * a * pl.alpha * p * (lv[0] + lv[3]);
+      }
+    }
     add_pore_pressure(pl, e, s);
     nodal_forces(x, y, s, fx, fy);
     for (int m = 0; m < 3; ++m) {
@@ -197,10 +227,10 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
     for (int m = 0; m < 3; ++m) {
       real gx_m = fx[m];
       real gy_m = fy[m] + mass * gy;
+      real lx = 0, ly = 0;
       std::int8_t fix = 0;
       if (r >= 0) {
         const idx k = 3 * r + m;
-        real lx, ly;
         boundary_load(bv, k, t_now, lx, ly);
         gx_m += lx;
         gy_m += ly;
@@ -208,14 +238,25 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
         bv.reaction[2 * k] = (fix & 1) ? -gx_m : 0.0;  // what the constraint exerts (no damping force)
         bv.reaction[2 * k + 1] = (fix & 2) ? -gy_m : 0.0;
       }
-      gx_m -= mass_damping * mass * vx[m];
-      gy_m -= mass_damping * mass * vy[m];
-      const real nvx = (fix & 1) ? bv.velocity[2 * (3 * r + m)] : vx[m] + dt * gx_m / mass;
-      const real nvy = (fix & 2) ? bv.velocity[2 * (3 * r + m) + 1] : vy[m] + dt * gy_m / mass;
+      const real nvx = (fix & 1) ? bv.velocity[2 * (3 * r + m)] : vx[m] + dt * (gx_m - mass_damping * mass * vx[m]) / mass;
+      const real nvy = (fix & 2) ? bv.velocity[2 * (3 * r + m) + 1] : vy[m] + dt * (gy_m - mass_damping * mass * vy[m]) / mass;
+      if (acc) {
+        // free: loads and gravity at v_n-1/2, mass damping c m v^2; constrained: loads, gravity and the
+        // constraint's force m dv/dt - (internal + loads) at the mean velocity (exact for the kinetic energy)
+        if (fix & 1) w_ext += (mass * (nvx - vx[m]) - dt * (gx_m - lx)) * 0.5 * (nvx + vx[m]);
+        else w_ext += dt * lx * vx[m], w_diss += dt * mass_damping * mass * vx[m] * vx[m];
+        if (fix & 2) w_ext += (mass * (nvy - vy[m]) - dt * (gy_m - ly - mass * gy)) * 0.5 * (nvy + vy[m]);
+        else w_ext += dt * (ly + mass * gy) * vy[m], w_diss += dt * mass_damping * mass * vy[m] * vy[m];
+      }
       t.vx[3 * e + m] = nvx;
       t.vy[3 * e + m] = nvy;
       t.x[3 * e + m] = x[m] + dt * nvx;
       t.y[3 * e + m] = y[m] + dt * nvy;
+    }
+    if (acc) {
+      energy[3 * e + kExternal] += w_ext;
+      energy[3 * e + kPoreFluid] += w_pore;
+      energy[3 * e + kDissipated] += w_diss;
     }
   });
 }
@@ -353,6 +394,26 @@ real applied_force(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
   });
 }
 
+/// Power of the loads and gravity on the free corner components at the current velocities [W/m].
+template <class B>
+real external_power(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    const idx r = t.bc[e];
+    real s = 0;
+    for (int m = 0; m < 3; ++m) {
+      real lx = 0, ly = 0;
+      std::int8_t fix = 0;
+      if (r >= 0) {
+        boundary_load(bv, 3 * r + m, t_now, lx, ly);
+        fix = bv.fix[3 * r + m];
+      }
+      if (!(fix & 1)) s += lx * t.vx[3 * e + m];
+      if (!(fix & 2)) s += (ly + t.mass[e] * gy) * t.vy[3 * e + m];
+    }
+    return s;
+  });
+}
+
 /// Small-strain energy of the velocity field taken as a displacement, v^T K v / 2 of the triangles: over
 /// sum m |v|^2 = 2 KE, the Rayleigh quotient of the current motion's shape.
 template <class B>
@@ -385,6 +446,32 @@ real strain_energy(B b, TriangleView t, Material mat) {
     const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
     const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
     return elastic_energy(mat, exx, eyy, exy, dmi);
+  });
+}
+
+/// Energy held by the triangles relative to the undeformed state, the in-situ stress's part included [J/m]:
+/// the strain energy above plus A0 [p0 (J - 1) + s0 : E], p0 the in-situ stress's mean and s0 its deviator:
+/// the mean part's work is exactly p0 dA, the deviator's to first order in the strain (docs/numerics.md).
+/// Evaluated at the positions x - back v (back = h/2: the half step x^{n-1/2} of the central differences).
+template <class B>
+real stored_energy(B b, TriangleView t, Material mat, real back = 0) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real x[3], y[3], ds[4], dmi_[4], f[4];
+    for (int m = 0; m < 3; ++m) {
+      x[m] = t.x[3 * e + m] - back * t.vx[3 * e + m];
+      y[m] = t.y[3 * e + m] - back * t.vy[3 * e + m];
+    }
+    for (int k = 0; k < 4; ++k) dmi_[k] = t.dm_inv[4 * e + k];
+    edge_matrix(x, y, ds);
+    mul2(ds, dmi_, f);
+    const real exx = 0.5 * (f[0] * f[0] + f[1] * f[1] - 1);
+    const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
+    const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
+    const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
+    const real a0 = 0.5 / (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
+    const real p0 = 0.5 * (mat.sxx0 + mat.syy0);
+    const real pre = p0 * (det2(f) - 1) + (mat.sxx0 - p0) * exx + (mat.syy0 - p0) * eyy + 2 * mat.sxy0 * exy;
+    return elastic_energy(mat, exx, eyy, exy, dmi) + a0 * pre;
   });
 }
 

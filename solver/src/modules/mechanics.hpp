@@ -37,6 +37,7 @@ void search_contacts(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
   me.c_row_begin = Array<idx, B>("mechanics", cl.row_begin);
   me.c_slot = Array<idx, B>("mechanics", cl.slot);
   me.c_force = Array<real, B>("mechanics", static_cast<idx>(6 * cl.node.size()));
+  me.c_work = Array<real, B>("mechanics", static_cast<idx>(cl.node.size()));  // reduced before each search
   me.x_search = Array<real, B>("mechanics", x);
   me.y_search = Array<real, B>("mechanics", y);
   me.searched_broken = count_broken(b, me);
@@ -124,16 +125,50 @@ template <class B>
 void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
                 real mass_damping, real t, real h) {
   joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
-                 su.loading, t, h, me.j_force.span(), fluid);
+                 su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span());
   if (me.c_node.size() > 0)
     contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
-                    su.contact_params, h);
+                    su.contact_params, h, me.c_work.span());
   mechanics::step(b, me.triangles(), me.boundary(), me.j_force.cspan(), me.gather(), pore, su.material, su.gravity_y,
-                  mass_damping, t, h);
+                  mass_damping, t, h, me.t_energy.span());
   if (me.v_end.size() > 0)
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
                            me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h);
 }
+
+/// Sum of entry `k` of every `stride`-long record of `v` (fixed-chunk reduce_sum: deterministic).
+template <class B>
+real sum_entry(B b, Span<const real> v, idx stride, idx k) {
+  if (v.size == 0) return 0;
+  return reduce_sum(b, v.size / stride, HFDEM_LAMBDA(idx i) { return v[stride * i + k]; });
+}
+
+/// sum_entry, then zeroes the entries summed (the balance's per-entity sums).
+template <class B>
+real take_sum(B b, Array<real, B>& a, idx stride, idx k) {
+  if (a.size() == 0) return 0;
+  const real s = sum_entry(b, a.cspan(), stride, k);
+  const Span<real> v = a.span();
+  forall(b, v.size / stride, HFDEM_LAMBDA(idx i) { v[stride * i + k] = 0; });
+  return s;
+}
+
+/// The solid's energy balance (docs/numerics.md): the works summed since the run's reference state (t = 0,
+/// or a restart from results without it) and that state's energies. Order as in the energy_state dataset.
+struct EnergySums {
+  real external = 0, pore_fluid = 0, dissipated = 0;  // triangles: loads, gravity, constraints; eq 25; eq 21 + mass damping
+  real joint_fluid = 0, joint_viscous = 0, contact = 0;  // joints: eq 23-24; explicit viscosity; contact pairs' work
+  real stored0 = 0, kinetic0 = 0, joint_work0 = 0, joint_elastic0 = 0;  // at the reference state
+  static constexpr std::size_t kCount = 10;
+  std::vector<double> pack() const {
+    return {external, pore_fluid, dissipated, joint_fluid, joint_viscous, contact, stored0, kinetic0, joint_work0,
+            joint_elastic0};
+  }
+  void unpack(const std::vector<double>& v) {
+    external = v[0], pore_fluid = v[1], dissipated = v[2], joint_fluid = v[3], joint_viscous = v[4], contact = v[5];
+    stored0 = v[6], kinetic0 = v[7], joint_work0 = v[8], joint_elastic0 = v[9];
+  }
+};
 
 /// The solid: joint forces from the current positions (with the fracture pressure of step n), contact,
 /// then each triangle's stress, gathered forces and loads (with the pore pressure of step n), the
@@ -169,6 +204,15 @@ class MechanicsModule final : public Module<B> {
     if (me_.j_shift.size() > 0) me_.j_shift.upload(r.get(schema::kJointShift, 4 * nj));
     const auto& mode = r.get(schema::kBreakMode, nj);
     me_.j_mode.upload(std::vector<std::int8_t>(mode.begin(), mode.end()));
+    auto it = r.fields.find(schema::kEnergyState);  // absent (older results, --fields): balance from here on
+    if (it != r.fields.end() && it->second.size() == EnergySums::kCount) {
+      en_.unpack(it->second);
+      have_reference_ = true;
+      auto te = r.fields.find(schema::kEnergyTriangles), tj = r.fields.find(schema::kEnergyJoints);
+      if (te != r.fields.end()) me_.t_energy.upload(r.get(schema::kEnergyTriangles, me_.t_energy.size()));
+      if (tj != r.fields.end()) me_.j_energy.upload(r.get(schema::kEnergyJoints, me_.j_energy.size()));
+      pending_ = te != r.fields.end();
+    }
     if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
       const auto& q = r.get(schema::kQuasiStatic, 5);
       c_ = q[0];
@@ -178,6 +222,13 @@ class MechanicsModule final : public Module<B> {
     }
   }
   void sync() override {
+    if (!have_reference_) {  // the balance's reference: the state the run starts from
+      en_.stored0 = stored_energy();
+      en_.kinetic0 = mechanics::kinetic_energy(b_, me_.triangles());
+      en_.joint_work0 = joint_work();
+      en_.joint_elastic0 = joint_elastic();
+      have_reference_ = true;
+    }
     if (su_.contact) search_contacts(b_, me_, su_, m_);
     if (restarted_) {
       mechanics::copy_velocities(b_, me_.triangles(), me_.vx_before.span(), me_.vy_before.span());
@@ -189,6 +240,9 @@ class MechanicsModule final : public Module<B> {
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
     step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
+    pending_ = true;
+    h_last_ = s.h;
+    t_last_ = s.t + s.h;
     if (measure_) {  // the unbalanced force of the step after a check
       const real applied = mechanics::applied_force(b_, me_.triangles(), me_.boundary(), su_.gravity_y, s.t);
       const real left = mechanics::unbalanced_force(b_, me_.triangles(), me_.boundary(), me_.vx_before.cspan(),
@@ -198,6 +252,7 @@ class MechanicsModule final : public Module<B> {
     }
   }
   void check(double t, long long step, real) override {
+    take_energy();  // before a contact search replaces the pairs
     check_mechanics(b_, me_, su_, t, step);
     if (fluid_.segment.size > 0) {  // the fluid's wall spring is explicit: how near its stability limit
       const real w2 = joints::fluid_wall_omega2(b_, me_.joints(), fluid_, me_.mass.cspan(), p_.fluid_bulk_modulus);
@@ -212,6 +267,12 @@ class MechanicsModule final : public Module<B> {
   }
   void write(Fields& f) override {
     write_mechanics(b_, me_, su_, m_, pore_, f);
+    if (pending_) {  // a stop between checks: the sums not yet reduced go with it, so a restart is bitwise
+      en_.contact += take_sum(b_, me_.c_work, 1, 0);
+      f[schema::kEnergyTriangles] = me_.t_energy.download();
+      f[schema::kEnergyJoints] = me_.j_energy.download();
+    }
+    f[schema::kEnergyState] = en_.pack();
     if (!su_.adaptive_damping) return;
     const real ratio = energy_ratio(mechanics::kinetic_energy(b_, me_.triangles()),
                                     mechanics::strain_energy(b_, me_.triangles(), su_.material));
@@ -238,10 +299,37 @@ class MechanicsModule final : public Module<B> {
     nums["mass_scaling"] = p_.mass_scaling;
     nums["kinetic_energy_ratio"] = energy_ratio(nums["kinetic_energy"], nums["strain_energy"]);
     if (fluid_.segment.size > 0) nums["fluid_wall_omega_dt"] = fluid_omega_dt_;
+    balance(nums);
     if (su_.adaptive_damping) {
       nums["omega1_estimate"] = omega1_;
       nums["unbalanced_force_ratio"] = ratio_;
     }
+  }
+  /// The energy balance since the reference state: work in (external, fluid) against the change of the
+  /// stored (triangles with the in-situ part, joints) and kinetic energy plus the dissipated energy.
+  void balance(std::map<std::string, double>& nums) const {
+    EnergySums e = en_;
+    if (pending_) {  // a summary right after a stop between checks: reduce copies, leave the state as it is
+      auto sum = [&](const Array<real, B>& a, idx stride, idx k) { return sum_entry(b_, a.cspan(), stride, k); };
+      e.external += sum(me_.t_energy, 3, 0), e.pore_fluid += sum(me_.t_energy, 3, 1);
+      e.dissipated += sum(me_.t_energy, 3, 2), e.joint_fluid += sum(me_.j_energy, 2, 0);
+      e.joint_viscous += sum(me_.j_energy, 2, 1), e.contact += sum(me_.c_work, 1, 0);
+    }
+    // The works are summed at each step's start velocities; the step's central differences reach the
+    // half step x - h v / 2, where the stored energy is taken, and the loads' last half step is added.
+    e.external += 0.5 * h_last_ * mechanics::external_power(b_, me_.triangles(), me_.boundary(), su_.gravity_y, t_last_);
+    const real joint_el = joint_elastic();
+    const real stored = stored_energy(0.5 * h_last_) - e.stored0;
+    const real kinetic = mechanics::kinetic_energy(b_, me_.triangles()) - e.kinetic0;
+    const real dissipated = e.dissipated + e.joint_viscous + e.contact + (joint_work() - e.joint_work0) -
+                            (joint_el - e.joint_elastic0);
+    const real in = e.external + e.pore_fluid + e.joint_fluid, out = stored + kinetic + dissipated;
+    const real scale = std::fmax(std::fabs(in), std::fabs(out));
+    nums["external_work"] = e.external;
+    nums["fluid_work"] = e.pore_fluid + e.joint_fluid;
+    nums["stored_energy"] = stored;
+    nums["dissipated_energy"] = dissipated;
+    nums["energy_balance_error"] = scale > 0 ? std::fabs(in - out) / scale : 0.0;
   }
   std::string describe() const override {
     char line[240];
@@ -273,6 +361,24 @@ class MechanicsModule final : public Module<B> {
   }
 
  private:
+  /// The triangles' energy (in-situ part included) plus the joints' elastic energy [J/m].
+  real stored_energy(real back = 0) const {
+    return mechanics::stored_energy(b_, me_.triangles(), su_.material, back) + joint_elastic();
+  }
+  real joint_elastic() const {
+    return joints::elastic_energy(b_, me_.joints(), me_.x.cspan(), me_.y.cspan(), me_.materials.cspan(), su_.loading);
+  }
+  real joint_work() const { return sum_entry(b_, me_.j_work.cspan(), 1, 0); }
+  /// Adds the per-entity sums of the steps since the last call to the run's (every check; deterministic).
+  void take_energy() {
+    en_.external += take_sum(b_, me_.t_energy, 3, 0);
+    en_.pore_fluid += take_sum(b_, me_.t_energy, 3, 1);
+    en_.dissipated += take_sum(b_, me_.t_energy, 3, 2);
+    en_.joint_fluid += take_sum(b_, me_.j_energy, 2, 0);
+    en_.joint_viscous += take_sum(b_, me_.j_energy, 2, 1);
+    en_.contact += take_sum(b_, me_.c_work, 1, 0);
+    pending_ = false;
+  }
   /// Kinetic over strain energy (-1 before any strain): inertia still matters above a few percent.
   static real energy_ratio(real kinetic, real strain) { return strain > 0 ? kinetic / strain : -1; }
   /// Quasi-static: the lowest mode's frequency, the smaller Rayleigh quotient of the displacement shape
@@ -304,6 +410,9 @@ class MechanicsModule final : public Module<B> {
   real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
   real h_ = 0, fluid_omega_dt_ = 0;  // the run's step; the largest omega dt of the fluid's wall spring so far
   bool measure_ = false, restarted_ = false;
+  EnergySums en_;
+  real h_last_ = 0, t_last_ = 0;  // the last step and the time after it (restart: 0, the output's state)
+  bool have_reference_ = false, pending_ = false;  // reference set (or read); per-entity sums not yet reduced
 };
 
 }  // namespace hfdem
