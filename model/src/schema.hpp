@@ -55,6 +55,6 @@ constexpr const char* kBoundaryForce = "boundary_force";  // 2 per mechanical [[
 // NaN where not measured yet).
 constexpr const char* kQuasiStatic = "quasi_static_state";
 constexpr const char* kEnergyState = "energy_state";          // mechanics: the energy balance's sums (10)
-constexpr const char* kEnergyTriangles = "energy_triangles";  // 3 per triangle: sums not yet reduced
+constexpr const char* kEnergyTriangles = "energy_triangles";  // per triangle, boundary row (, triangle): sums not yet reduced
 constexpr const char* kEnergyJoints = "energy_joints";        // 2 per joint: sums not yet reduced
 }  // namespace hfdem::schema

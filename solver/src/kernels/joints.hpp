@@ -247,7 +247,7 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     for (int i = 0; i < 2; ++i) {
       if (energy.size > 0) {  // pressure p L/2 on the opening rate, drag on both walls' tangential motion
         const idx c0 = na[i], c1 = nb[i];
-        w_fluid += pf[i] * half * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
+        if (wet) w_fluid += pf[i] * half * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
         if (released) w_visc += half * vis * (in[i].rn * in[i].rn + in[i].rt * in[i].rt);
       }
       // eq 23: the fracture pressure at this end pushes the two faces apart
@@ -260,10 +260,8 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       w += half * (sn_el[i] * in[i].rn + tau_el[i] * in[i].rt);
     }
     j.work[k] += dt * w;
-    if (energy.size > 0) {
-      energy[2 * k] += dt * w_fluid;
-      energy[2 * k + 1] += dt * w_visc;
-    }
+    if (energy.size > 0 && wet) energy[2 * k] += dt * w_fluid;  // only where there is something to add
+    if (energy.size > 0 && released && vis > 0) energy[2 * k + 1] += dt * w_visc;
   });
 }
 

@@ -47,10 +47,10 @@ HFDEM_HD inline void edge_matrix(const real x[3], const real y[3], real d[4]) {
 /// Cauchy stress of eq 21 from the deformation gradient F = Ds Dm^-1 and the velocity gradient
 /// L = Dv Ds^-1: T = [E/(1+nu) E_d + E/((1+nu)(1-2nu)) E_s + 2 mu D] / sqrt|det F| + initial stress,
 /// with E = (F F^T - I)/2 split into its deviatoric (E_d) and spherical (E_s) parts. A rigid rotation
-/// gives F F^T = I and no stress. Returns det F (<= 0: inverted). With `lv`, also the velocity gradient
-/// L (row-major) and `lv[4]` the current area (for the energy balance; computed with or without damping).
+/// gives F F^T = I and no stress. Returns det F (<= 0: inverted). With `pw` (energy balance): pw[0] the
+/// viscous stress's power a T_visc : L [W/m], pw[1] the current area times tr L [m^2/s] (0 if inverted).
 HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], const real vy[3],
-                            const real dm_inv[4], const Material& mat, real s[3], real* lv = nullptr) {
+                            const real dm_inv[4], const Material& mat, real s[3], real* pw = nullptr) {
   real ds[4], f[4];
   edge_matrix(x, y, ds);
   mul2(ds, dm_inv, f);
@@ -63,7 +63,9 @@ HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], 
   real sxx = mat.dev * (exx - sph) + mat.vol * sph;
   real syy = mat.dev * (eyy - sph) + mat.vol * sph;
   real sxy = mat.dev * exy;
-  if ((mat.eta > 0 || lv) && J > 0) {
+  const real scale = 1 / sqrt(fabs(J));
+  if (pw) pw[0] = pw[1] = 0;
+  if ((mat.eta > 0 || pw) && J > 0) {
     real dv[4], dsi[4], l[4];
     dv[0] = vx[1] - vx[0];
     dv[1] = vx[2] - vx[0];
@@ -76,15 +78,12 @@ HFDEM_HD inline real stress(const real x[3], const real y[3], const real vx[3], 
       syy += 2 * mat.eta * l[3];
       sxy += mat.eta * (l[1] + l[2]);
     }
-    if (lv) {
-      for (int k = 0; k < 4; ++k) lv[k] = l[k];
-      lv[4] = 0.5 * det2(ds);
+    if (pw) {
+      const real a = 0.5 * det2(ds);
+      pw[0] = a * scale * mat.eta * (2 * (l[0] * l[0] + l[3] * l[3]) + (l[1] + l[2]) * (l[1] + l[2]));
+      pw[1] = a * (l[0] + l[3]);
     }
-  } else if (lv) {
-    for (int k = 0; k < 4; ++k) lv[k] = 0;
-    lv[4] = 0.5 * det2(ds);
   }
-  const real scale = 1 / sqrt(fabs(J));
   s[0] = sxx * scale + mat.sxx0;
   s[1] = syy * scale + mat.syy0;
   s[2] = sxy * scale + mat.sxy0;
@@ -162,20 +161,23 @@ HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
   s[1] -= pl.alpha * p;
 }
 
-/// Energy the triangles' forces exchange over one step, per triangle (3 per triangle, summed over the
-/// steps until the module reduces them): external work (loads, gravity, constraints), pore-fluid work
-/// (eq 25) and dissipation (viscous eq 21, mass damping). Empty: not accumulated.
-enum EnergySlot : int { kExternal = 0, kPoreFluid = 1, kDissipated = 2 };
+/// Energy the triangles' forces exchange, summed over the steps until the module reduces them (each
+/// entity its own slot): dissipation (viscous eq 21, mass damping) per triangle, pore-fluid work (eq 25) per
+/// triangle (empty uncoupled), and the work of the loads and constraints per boundary row. Gravity's work
+/// is a potential, taken from the positions (gravity_work). Empty `dissipated`: not accumulated.
+struct EnergyView {
+  Span<real> dissipated, pore, boundary;
+};
 
 /// One explicit step of every triangle: forces from eq 21-22, the joint forces gathered from their
 /// per-joint buffer (8 per joint: side 0 node 0, node 1, side 1 node 0, node 1), external loads,
-/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners. With `energy` (3 per
-/// triangle), adds the step's work of each force family: the powers at the step's start velocities, a
-/// constrained component's at the mean of its velocities before and after (docs/numerics.md, energy balance).
+/// gravity, mass damping, then v += dt f/m and x += dt v for its own corners. With `en`, adds the step's
+/// work of each force family: the powers at the step's start velocities, a constrained component's at the
+/// mean of its velocities before and after (docs/numerics.md, energy balance).
 template <class B>
 void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, ContactGather cg, PoreLoad pl,
-          Material mat, real gy, real mass_damping, real t_now, real dt, Span<real> energy = {}) {
-  const bool acc = energy.size > 0;
+          Material mat, real gy, real mass_damping, real t_now, real dt, EnergyView en = {}) {
+  const bool acc = en.dissipated.size > 0;
   forall(B{}, t.count, HFDEM_LAMBDA(idx e) {
     real x[3], y[3], vx[3], vy[3], s[3], fx[3], fy[3];
     for (int m = 0; m < 3; ++m) {
@@ -186,18 +188,13 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
     }
     real dmi[4];
     for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-    real lv[5];
-    stress(x, y, vx, vy, dmi, mat, s, acc ? lv : nullptr);
-    real w_ext = 0, w_pore = 0, w_diss = 0;
-    if (acc) {  // viscous power a 2 mu D:D / sqrt J (eq 21), pore power a alpha p tr D (eq 25)
-      const real a = lv[4], J = a * 2 * (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
-      if (mat.eta > 0 && J > 0)
-        w_diss = dt * a / sqrt(J) * mat.eta * (2 * (lv[0] * lv[0] + lv[3] * lv[3]) + (lv[1] + lv[2]) * (lv[1] + lv[2]));
-      if (pl.pressure.size > 0) {
-        const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
-                        pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
-        w_pore = dt * a * pl.alpha * p * (lv[0] + lv[3]);
-      }
+    real pw[2] = {0, 0};
+    stress(x, y, vx, vy, dmi, mat, s, acc ? pw : nullptr);
+    real w_ext = 0, w_diss = dt * pw[0];  // viscous power (eq 21)
+    if (acc && en.pore.size > 0) {  // the pore pressure's power a alpha p tr D (eq 25)
+      const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
+                      pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
+      en.pore[e] += dt * pl.alpha * p * pw[1];
     }
     add_pore_pressure(pl, e, s);
     nodal_forces(x, y, s, fx, fy);
@@ -241,12 +238,12 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
       const real nvx = (fix & 1) ? bv.velocity[2 * (3 * r + m)] : vx[m] + dt * (gx_m - mass_damping * mass * vx[m]) / mass;
       const real nvy = (fix & 2) ? bv.velocity[2 * (3 * r + m) + 1] : vy[m] + dt * (gy_m - mass_damping * mass * vy[m]) / mass;
       if (acc) {
-        // free: loads and gravity at v_n-1/2, mass damping c m v^2; constrained: loads, gravity and the
-        // constraint's force m dv/dt - (internal + loads) at the mean velocity (exact for the kinetic energy)
+        // free: the loads at v_n-1/2, mass damping c m v^2; constrained: the loads and the constraint's
+        // force m dv/dt - (internal + loads + gravity) at the mean velocity (exact for the kinetic energy)
         if (fix & 1) w_ext += (mass * (nvx - vx[m]) - dt * (gx_m - lx)) * 0.5 * (nvx + vx[m]);
         else w_ext += dt * lx * vx[m], w_diss += dt * mass_damping * mass * vx[m] * vx[m];
-        if (fix & 2) w_ext += (mass * (nvy - vy[m]) - dt * (gy_m - ly - mass * gy)) * 0.5 * (nvy + vy[m]);
-        else w_ext += dt * (ly + mass * gy) * vy[m], w_diss += dt * mass_damping * mass * vy[m] * vy[m];
+        if (fix & 2) w_ext += (mass * (nvy - vy[m]) - dt * (gy_m - ly)) * 0.5 * (nvy + vy[m]);
+        else w_ext += dt * ly * vy[m], w_diss += dt * mass_damping * mass * vy[m] * vy[m];
       }
       t.vx[3 * e + m] = nvx;
       t.vy[3 * e + m] = nvy;
@@ -254,9 +251,8 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
       t.y[3 * e + m] = y[m] + dt * nvy;
     }
     if (acc) {
-      energy[3 * e + kExternal] += w_ext;
-      energy[3 * e + kPoreFluid] += w_pore;
-      energy[3 * e + kDissipated] += w_diss;
+      en.dissipated[e] += w_diss;
+      if (r >= 0) en.boundary[r] += w_ext;
     }
   });
 }
@@ -394,9 +390,9 @@ real applied_force(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
   });
 }
 
-/// Power of the loads and gravity on the free corner components at the current velocities [W/m].
+/// Power of the loads on the free corner components at the current velocities [W/m].
 template <class B>
-real external_power(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
+real external_power(B b, TriangleView t, BoundaryView bv, real t_now) {
   return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
     const idx r = t.bc[e];
     real s = 0;
@@ -408,9 +404,19 @@ real external_power(B b, TriangleView t, BoundaryView bv, real gy, real t_now) {
         fix = bv.fix[3 * r + m];
       }
       if (!(fix & 1)) s += lx * t.vx[3 * e + m];
-      if (!(fix & 2)) s += (ly + t.mass[e] * gy) * t.vy[3 * e + m];
+      if (!(fix & 2)) s += ly * t.vy[3 * e + m];
     }
     return s;
+  });
+}
+
+/// Work of gravity since the initial positions, m g (y - back vy - y0) over every corner [J/m].
+template <class B>
+real gravity_work(B b, TriangleView t, Span<const real> y0, real gy, real back) {
+  return reduce_sum(b, t.count, HFDEM_LAMBDA(idx e) {
+    real s = 0;
+    for (int m = 0; m < 3; ++m) s += t.y[3 * e + m] - back * t.vy[3 * e + m] - y0[3 * e + m];
+    return t.mass[e] * gy * s;
   });
 }
 

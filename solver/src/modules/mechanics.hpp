@@ -130,7 +130,7 @@ void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::Fl
     contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
                     su.contact_params, h, me.c_work.span());
   mechanics::step(b, me.triangles(), me.boundary(), me.j_force.cspan(), me.gather(), pore, su.material, su.gravity_y,
-                  mass_damping, t, h, me.t_energy.span());
+                  mass_damping, t, h, {me.t_dissipated.span(), me.t_pore.span(), me.b_work.span()});
   if (me.v_end.size() > 0)
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
                            me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h);
@@ -183,7 +183,10 @@ class MechanicsModule final : public Module<B> {
   /// The fluid loads the couplings put on the solid: fracture pressure on the joints' faces (eq 23-24)
   /// and pore pressure on the triangles (eq 25-26).
   void take_fluid_load(joints::FluidLoad f) { fluid_ = f; }
-  void take_pore_load(mechanics::PoreLoad pl) { pore_ = pl; }
+  void take_pore_load(mechanics::PoreLoad pl) {
+    pore_ = pl;
+    if (pl.pressure.size > 0 && me_.t_pore.size() == 0) me_.t_pore = Array<real, B>("mechanics", me_.mass.size());
+  }
   const mechanics::PoreLoad& pore_load() const { return pore_; }
 
   void read(const RestartFields& r) override {
@@ -208,10 +211,15 @@ class MechanicsModule final : public Module<B> {
     if (it != r.fields.end() && it->second.size() == EnergySums::kCount) {
       en_.unpack(it->second);
       have_reference_ = true;
-      auto te = r.fields.find(schema::kEnergyTriangles), tj = r.fields.find(schema::kEnergyJoints);
-      if (te != r.fields.end()) me_.t_energy.upload(r.get(schema::kEnergyTriangles, me_.t_energy.size()));
-      if (tj != r.fields.end()) me_.j_energy.upload(r.get(schema::kEnergyJoints, me_.j_energy.size()));
-      pending_ = te != r.fields.end();
+      if (r.fields.count(schema::kEnergyTriangles)) {  // per-entity sums of a stop between checks
+        const std::size_t ne = me_.t_dissipated.size(), nb = me_.b_work.size(), np = me_.t_pore.size();
+        const auto& v = r.get(schema::kEnergyTriangles, ne + nb + np);
+        me_.t_dissipated.upload(std::vector<real>(v.begin(), v.begin() + ne));
+        me_.b_work.upload(std::vector<real>(v.begin() + ne, v.begin() + ne + nb));
+        if (np > 0) me_.t_pore.upload(std::vector<real>(v.begin() + ne + nb, v.end()));
+        me_.j_energy.upload(r.get(schema::kEnergyJoints, me_.j_energy.size()));
+        pending_ = true;
+      }
     }
     if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
       const auto& q = r.get(schema::kQuasiStatic, 5);
@@ -227,6 +235,8 @@ class MechanicsModule final : public Module<B> {
       en_.kinetic0 = mechanics::kinetic_energy(b_, me_.triangles());
       en_.joint_work0 = joint_work();
       en_.joint_elastic0 = joint_elastic();
+      if (me_.y_start.size() > 0)  // gravity's work counts from t = 0: start it at the reference state
+        en_.external = -mechanics::gravity_work(b_, me_.triangles(), me_.y_start.cspan(), su_.gravity_y, 0);
       have_reference_ = true;
     }
     if (su_.contact) search_contacts(b_, me_, su_, m_);
@@ -269,7 +279,12 @@ class MechanicsModule final : public Module<B> {
     write_mechanics(b_, me_, su_, m_, pore_, f);
     if (pending_) {  // a stop between checks: the sums not yet reduced go with it, so a restart is bitwise
       en_.contact += take_sum(b_, me_.c_work, 1, 0);
-      f[schema::kEnergyTriangles] = me_.t_energy.download();
+      std::vector<double> v = me_.t_dissipated.download();
+      for (const Array<real, B>* a : {&me_.b_work, &me_.t_pore}) {
+        const auto w = a->download();
+        v.insert(v.end(), w.begin(), w.end());
+      }
+      f[schema::kEnergyTriangles] = std::move(v);
       f[schema::kEnergyJoints] = me_.j_energy.download();
     }
     f[schema::kEnergyState] = en_.pack();
@@ -311,13 +326,15 @@ class MechanicsModule final : public Module<B> {
     EnergySums e = en_;
     if (pending_) {  // a summary right after a stop between checks: reduce copies, leave the state as it is
       auto sum = [&](const Array<real, B>& a, idx stride, idx k) { return sum_entry(b_, a.cspan(), stride, k); };
-      e.external += sum(me_.t_energy, 3, 0), e.pore_fluid += sum(me_.t_energy, 3, 1);
-      e.dissipated += sum(me_.t_energy, 3, 2), e.joint_fluid += sum(me_.j_energy, 2, 0);
+      e.external += sum(me_.b_work, 1, 0), e.pore_fluid += sum(me_.t_pore, 1, 0);
+      e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 2, 0);
       e.joint_viscous += sum(me_.j_energy, 2, 1), e.contact += sum(me_.c_work, 1, 0);
     }
     // The works are summed at each step's start velocities; the step's central differences reach the
     // half step x - h v / 2, where the stored energy is taken, and the loads' last half step is added.
-    e.external += 0.5 * h_last_ * mechanics::external_power(b_, me_.triangles(), me_.boundary(), su_.gravity_y, t_last_);
+    e.external += 0.5 * h_last_ * mechanics::external_power(b_, me_.triangles(), me_.boundary(), t_last_);
+    if (me_.y_start.size() > 0)  // gravity: a potential, from the initial positions to the half step
+      e.external += mechanics::gravity_work(b_, me_.triangles(), me_.y_start.cspan(), su_.gravity_y, 0.5 * h_last_);
     const real joint_el = joint_elastic();
     const real stored = stored_energy(0.5 * h_last_) - e.stored0;
     const real kinetic = mechanics::kinetic_energy(b_, me_.triangles()) - e.kinetic0;
@@ -371,9 +388,9 @@ class MechanicsModule final : public Module<B> {
   real joint_work() const { return sum_entry(b_, me_.j_work.cspan(), 1, 0); }
   /// Adds the per-entity sums of the steps since the last call to the run's (every check; deterministic).
   void take_energy() {
-    en_.external += take_sum(b_, me_.t_energy, 3, 0);
-    en_.pore_fluid += take_sum(b_, me_.t_energy, 3, 1);
-    en_.dissipated += take_sum(b_, me_.t_energy, 3, 2);
+    en_.external += take_sum(b_, me_.b_work, 1, 0);
+    en_.pore_fluid += take_sum(b_, me_.t_pore, 1, 0);
+    en_.dissipated += take_sum(b_, me_.t_dissipated, 1, 0);
     en_.joint_fluid += take_sum(b_, me_.j_energy, 2, 0);
     en_.joint_viscous += take_sum(b_, me_.j_energy, 2, 1);
     en_.contact += take_sum(b_, me_.c_work, 1, 0);
