@@ -75,11 +75,47 @@ class Run:
         os.replace(path + ".tmp.png", path)
 
 
+def overview(cases, path):
+    """One panel per case: broken rock joints by break time and the natural fractures, at the end of
+    the case's finest check run, titled with the modes of `hfdem-post interaction`."""
+    fig, axs = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4.2), constrained_layout=True)
+    for ax, case in zip(np.atleast_1d(axs), cases):
+        out = os.path.join(os.path.abspath(case), "out")
+        runs = sorted(glob.glob(os.path.join(out, "*-results.h5")))
+        if not runs:
+            sys.exit("hf-nf figures: no results in %s" % out)
+        finest = min(runs, key=lambda r: float(r.rsplit("-h", 1)[1].split("-")[0]))
+        r = Run(finest)
+        i = len(r.keys) - 1
+        d, bt = r.field(i, "damage"), r.field(i, "break_time")
+        rock = (r.kind != 1) & (d >= 1)
+        ax.add_collection(LineCollection(r.seg[r.kind == 1], colors="0.45", linewidths=1.5))
+        lc = LineCollection(r.seg[rock], array=bt[rock], cmap="viridis", linewidths=2)
+        ax.add_collection(lc)
+        ax.set_xlim(r.box[0], r.box[1])
+        ax.set_ylim(r.box[2], r.box[3])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        csv_path = finest[: -len("-results.h5")] + "-interaction.csv"
+        modes = [w["mode"] for w in csv.DictReader(open(csv_path))] if os.path.exists(csv_path) else []
+        ax.set_title("%s: %s (t = %.3g s)" % (os.path.basename(os.path.abspath(case)), ", ".join(modes), r.times[i]))
+        fig.colorbar(lc, ax=ax, label="break time [s]", shrink=0.7)
+    fig.savefig(path + ".tmp.png", dpi=90)
+    plt.close(fig)
+    os.replace(path + ".tmp.png", path)
+    print("hf-nf figures: %s" % path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--case", required=True)
+    ap.add_argument("--case", action="append", required=True, help="case folder (several with --overview)")
     ap.add_argument("--frames", action="store_true")
+    ap.add_argument("--overview", default="", help="PNG: one panel per --case (the study's picture)")
     a = ap.parse_args()
+    if a.overview:
+        overview(a.case, a.overview)
+        return
+    a.case = a.case[0]
     out = os.path.join(os.path.abspath(a.case), "out")
     runs = sorted(glob.glob(os.path.join(out, "*-results.h5")))
     if not runs:

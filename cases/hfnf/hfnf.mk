@@ -3,6 +3,7 @@
 #   make               = check: scene.toml at CHECK_SIZES on the CPU
 #   make full          both meshes (h and h/2: FULL_SIZES, h of the scene's last [[mesh.refine]] box),
 #                      on the GPU (BACKEND=cpu to run it here)
+#   make control       scene.toml without its natural fractures: the crack must run straight along x
 #   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib)
 #   make movie         out/frames/*.png, one per output of the finest run, for an animation
 #   make clean
@@ -19,7 +20,7 @@ STRESS_Y ?=
 RUN = $(PY) $(ROOT)/cases/hfnf/run.py --case $(HERE) --bin "$(BIN)" --threads "$(THREADS)" --expect $(EXPECT) \
       $(if $(STRESS_Y),--stress-y $(STRESS_Y))
 
-.PHONY: all check smoke full figures movie build clean
+.PHONY: all check smoke full control figures movie build clean
 
 all: check
 
@@ -32,6 +33,9 @@ smoke: check
 
 full: build
 	$(RUN) --sizes $(FULL_SIZES) --backend $(BACKEND)
+
+control: build
+	$(RUN) --sizes $(CHECK_SIZES) --backend cpu --control
 
 figures: build
 	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE)

@@ -61,6 +61,46 @@ def criteria(text, sx, sy):
     return lines
 
 
+def without_natural_fractures(text):
+    """The scene with its natural fractures removed (the starter, through the injection, stays)."""
+    nfs = [(list(a), list(b)) for a, b in natural_fractures(text)]
+    keep = []
+    for block in re.split(r"(?m)^(?=\[)", text):
+        m = re.match(r"\[\[fracture\]\]\s*\nfrom\s*=\s*\[([^\]]*)\]\s*\nto\s*=\s*\[([^\]]*)\]", block)
+        if m and ([float(v) for v in m.group(1).split(",")], [float(v) for v in m.group(2).split(",")]) in nfs:
+            continue
+        keep.append(block)
+    return "".join(keep)
+
+
+def straightness(results, reach, direction=(1.0, 0.0)):
+    """Broken rock joints within `reach` of the injection along `direction`: the largest distance from the
+    axis [m], and per wing the angle [deg] of the least-squares line through their midpoints."""
+    import h5py
+    import numpy as np
+    f = h5py.File(results, "r")
+    m = f["model"]
+    x, y = m["vertices/x"][:], m["vertices/y"][:]
+    tv = m["triangles/vertex"][:].reshape(-1, 3)
+    jt, je = m["joints/triangle"][:].reshape(-1, 2), m["joints/edge"][:].reshape(-1, 2)
+    a, b = tv[jt[:, 0], je[:, 0]], tv[jt[:, 0], (je[:, 0] + 1) % 3]
+    last = sorted(f["series"].keys())[-1]
+    broken = (f["series"][last]["damage"][:] >= 1) & (m["joints/kind"][:] != 1)
+    mx, my = 0.5 * (x[a] + x[b]), 0.5 * (y[a] + y[b])
+    ux, uy = direction
+    s, d = mx * ux + my * uy, -mx * uy + my * ux
+    sel = broken & (np.abs(s) <= reach)
+    wings = []
+    for side in (-1, 1):
+        w = sel & (side * s > 0)
+        if w.sum() >= 2:
+            slope = np.polyfit(s[w], d[w], 1)[0]
+            wings.append((side, float(s[w].min() if side < 0 else s[w].max()), abs(math.degrees(math.atan(slope)))))
+        else:
+            wings.append((side, 0.0, float("nan")))
+    return (float(np.abs(d[sel]).max()) if sel.any() else float("nan")), wings
+
+
 def run(cmd, log, name):
     t0 = time.time()
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -82,6 +122,8 @@ def main():
     ap.add_argument("--expect", required=True, choices=["crossed", "not-crossed", "offset-falls"])
     ap.add_argument("--threads", default="")
     ap.add_argument("--backend", default="cpu")
+    ap.add_argument("--control", action="store_true",
+                    help="the scene without its natural fractures: the crack must grow straight along x")
     a = ap.parse_args()
     case = os.path.abspath(a.case)
     name = os.path.basename(case)
@@ -101,6 +143,8 @@ def main():
     angle = math.degrees(math.atan2(nfs[0][1][1] - nfs[0][0][1], nfs[0][1][0] - nfs[0][0][0])) % 180
     for ln in criteria(text, sx0, stresses[0]):
         print("%s: %s" % (name, ln))
+    if a.control:
+        sys.exit(control(a, name, out, text, sizes[0]))
     log = open(os.path.join(out, "run.log"), "w")
     rows = []
     for sy in stresses:
@@ -130,6 +174,37 @@ def main():
         w.writerows(rows)
     os.replace(os.path.join(out, "summary.csv.tmp"), os.path.join(out, "summary.csv"))
     sys.exit(check(name, a.expect, rows, sizes, stresses))
+
+
+def control(a, name, out, text, h, reach=0.3, max_angle=5.0):
+    """Without natural fractures the crack must run along sigma_H (x): |y| <= 2h and each wing's line
+    within max_angle of x over |x| <= reach, both wings reaching it. 0 when it holds, else the failure."""
+    scene = os.path.join(out, "control.toml")
+    with open(scene + ".tmp", "w") as f:
+        f.write(without_natural_fractures(text))
+    os.replace(scene + ".tmp", scene)
+    log = open(os.path.join(out, "control.log"), "w")
+    model, results = os.path.join(out, "control-model.h5"), os.path.join(out, "control-results.h5")
+    run([os.path.join(a.bin, "hfdem-mesh"), scene, "-o", model, "--quiet", "--set", "mesh.refine[0].size=%r" % (2 * h),
+         "--set", "mesh.refine[1].size=%r" % h], log, name)
+    cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--backend", a.backend, "--no-progress"]
+    ts, _ = run(cmd + (["--threads", a.threads] if a.threads else []), log, name)
+    dev, wings = straightness(results, reach)
+    with open(os.path.join(out, "control.csv.tmp"), "w") as f:
+        f.write("h,max_distance_from_axis,wing,reach,angle_deg,solve_s\n")
+        for side, ext, ang in wings:
+            f.write("%g,%.6g,%s,%.6g,%.4g,%.1f\n" % (h, dev, "-" if side < 0 else "+", ext, ang, ts))
+    os.replace(os.path.join(out, "control.csv.tmp"), os.path.join(out, "control.csv"))
+    print("%s control (no natural fractures), h %g: max |y| %.4f m (2h = %.4f); wings to %s; angles %s deg (solve %.0f s)" % (
+        name, h, dev, 2 * h, ", ".join("%.3f" % e for _, e, _ in wings), ", ".join("%.2f" % g for _, _, g in wings), ts))
+    if any(abs(e) < reach for _, e, _ in wings):
+        return "%s: control FAILED: a wing stops short of %g m (%s)" % (name, reach, ", ".join("%.3f" % e for _, e, _ in wings))
+    if not dev <= 2 * h:
+        return "%s: control FAILED: the crack strays %.4f m from the axis, more than 2h = %.4f m" % (name, dev, 2 * h)
+    if not all(g <= max_angle for _, _, g in wings):
+        return "%s: control FAILED: a wing turns %.2f deg from x (more than %g)" % (name, max(g for _, _, g in wings), max_angle)
+    print("%s: control passed" % name)
+    return 0
 
 
 def check(name, expect, rows, sizes, stresses):
