@@ -227,8 +227,9 @@ struct MechanicsState {
   Array<std::int8_t, B> j_implicit, v_end_local;
   Array<real, B> j_shift, j_spring;
   Array<idx, B> v_corner_begin, v_corner, v_end_begin, v_end;
-  // Energy balance: the step's works summed per triangle (dissipated; pore work when coupled), boundary row,
-  // joint (2: fluid work, viscous dissipation) and contact pair until reduced; initial y for gravity's work.
+  // Energy balance: the step's works summed per triangle (dissipated; pore work and last pressure when
+  // coupled), boundary row, joint (4: fluid work, viscous dissipation, last wall force per end) and contact
+  // pair until reduced; initial y for gravity's work.
   Array<real, B> t_dissipated, t_pore, b_work, j_energy, c_work, y_start;
   idx searched_broken = -1;  // broken joints at the last search
   long long searches = 0;
@@ -263,7 +264,7 @@ struct MechanicsState {
         volume_rate("mechanics", static_cast<idx>(s.area0.size())),
         t_dissipated("mechanics", static_cast<idx>(s.mass.size())),
         b_work("mechanics", static_cast<idx>(s.b_fix.size() / 3)),
-        j_energy("mechanics", static_cast<idx>(2 * s.j_length0.size())) {
+        j_energy("mechanics", static_cast<idx>(4 * s.j_length0.size())) {
     if (s.gravity_y != 0) y_start = Array<real, B>("mechanics", s.y0);
     if (!s.j_implicit.empty()) {
       const idx nj = static_cast<idx>(s.j_length0.size());

@@ -121,8 +121,10 @@ struct FluidLoad {
   Span<const real> aperture;
 };
 
-/// With `energy` (2 per joint), adds the step's fluid work on the walls (eq 23-24) and the viscous
-/// dissipation of the explicit joints, at the step's start velocities (docs/numerics.md, energy balance).
+/// With `energy` (4 per joint), adds the step's fluid work on the walls (eq 23-24) and the viscous
+/// dissipation of the explicit joints, at the step's start velocities; the wall pressure's work by the
+/// trapezoid rule over the step's pressure and the last step's (kept in slots 2-3: the fluid is stiff
+/// against the walls, docs/numerics.md, energy balance).
 template <class B>
 void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const real> vx, Span<const real> vy,
             Span<const JointMaterial> table, Loading ld, real t, real dt, Span<real> force, FluidLoad fluid = {},
@@ -247,7 +249,11 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     for (int i = 0; i < 2; ++i) {
       if (energy.size > 0) {  // pressure p L/2 on the opening rate, drag on both walls' tangential motion
         const idx c0 = na[i], c1 = nb[i];
-        if (wet) w_fluid += pf[i] * half * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
+        if (wet) {
+          const real f = pf[i] * half, f_prev = energy[4 * k + 2 + i];
+          w_fluid += 0.5 * (f + f_prev) * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
+          energy[4 * k + 2 + i] = f;
+        }
         if (released) w_visc += half * vis * (in[i].rn * in[i].rn + in[i].rt * in[i].rt);
       }
       // eq 23: the fracture pressure at this end pushes the two faces apart
@@ -260,8 +266,8 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       w += half * (sn_el[i] * in[i].rn + tau_el[i] * in[i].rt);
     }
     j.work[k] += dt * w;
-    if (energy.size > 0 && wet) energy[2 * k] += dt * w_fluid;  // only where there is something to add
-    if (energy.size > 0 && released && vis > 0) energy[2 * k + 1] += dt * w_visc;
+    if (energy.size > 0 && wet) energy[4 * k] += dt * w_fluid;  // only where there is something to add
+    if (energy.size > 0 && released && vis > 0) energy[4 * k + 1] += dt * w_visc;
   });
 }
 

@@ -163,7 +163,8 @@ HFDEM_HD inline void add_pore_pressure(const PoreLoad& pl, idx e, real s[3]) {
 
 /// Energy the triangles' forces exchange, summed over the steps until the module reduces them (each
 /// entity its own slot): dissipation (viscous eq 21, mass damping) per triangle, pore-fluid work (eq 25) per
-/// triangle (empty uncoupled), and the work of the loads and constraints per boundary row. Gravity's work
+/// triangle with the last step's pore pressure (2 per triangle, empty uncoupled), and the work of the loads
+/// and constraints per boundary row. Gravity's work
 /// is a potential, taken from the positions (gravity_work). Empty `dissipated`: not accumulated.
 struct EnergyView {
   Span<real> dissipated, pore, boundary;
@@ -191,10 +192,11 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
     real pw[2] = {0, 0};
     stress(x, y, vx, vy, dmi, mat, s, acc ? pw : nullptr);
     real w_ext = 0, w_diss = dt * pw[0];  // viscous power (eq 21)
-    if (acc && en.pore.size > 0) {  // the pore pressure's power a alpha p tr D (eq 25)
+    if (acc && en.pore.size > 0) {  // the pore pressure's power a alpha p tr D (eq 25), trapezoid in p
       const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
                       pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
-      en.pore[e] += dt * pl.alpha * p * pw[1];
+      en.pore[2 * e] += dt * pl.alpha * 0.5 * (p + en.pore[2 * e + 1]) * pw[1];
+      en.pore[2 * e + 1] = p;
     }
     add_pore_pressure(pl, e, s);
     nodal_forces(x, y, s, fx, fy);

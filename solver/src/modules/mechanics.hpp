@@ -185,7 +185,7 @@ class MechanicsModule final : public Module<B> {
   void take_fluid_load(joints::FluidLoad f) { fluid_ = f; }
   void take_pore_load(mechanics::PoreLoad pl) {
     pore_ = pl;
-    if (pl.pressure.size > 0 && me_.t_pore.size() == 0) me_.t_pore = Array<real, B>("mechanics", me_.mass.size());
+    if (pl.pressure.size > 0 && me_.t_pore.size() == 0) me_.t_pore = Array<real, B>("mechanics", 2 * me_.mass.size());
   }
   const mechanics::PoreLoad& pore_load() const { return pore_; }
 
@@ -211,14 +211,14 @@ class MechanicsModule final : public Module<B> {
     if (it != r.fields.end() && it->second.size() == EnergySums::kCount) {
       en_.unpack(it->second);
       have_reference_ = true;
-      if (r.fields.count(schema::kEnergyTriangles)) {  // per-entity sums of a stop between checks
+      if (r.fields.count(schema::kEnergyTriangles)) {  // per-entity sums (a stop between checks, fluid loads)
         const std::size_t ne = me_.t_dissipated.size(), nb = me_.b_work.size(), np = me_.t_pore.size();
         const auto& v = r.get(schema::kEnergyTriangles, ne + nb + np);
         me_.t_dissipated.upload(std::vector<real>(v.begin(), v.begin() + ne));
         me_.b_work.upload(std::vector<real>(v.begin() + ne, v.begin() + ne + nb));
         if (np > 0) me_.t_pore.upload(std::vector<real>(v.begin() + ne + nb, v.end()));
         me_.j_energy.upload(r.get(schema::kEnergyJoints, me_.j_energy.size()));
-        pending_ = true;
+        pending_ = r.fields.count(schema::kEnergyTriangles) > 0;
       }
     }
     if (su_.adaptive_damping) {  // the damping of the output's check, and the measurement that follows it
@@ -277,7 +277,9 @@ class MechanicsModule final : public Module<B> {
   }
   void write(Fields& f) override {
     write_mechanics(b_, me_, su_, m_, pore_, f);
-    if (pending_) {  // a stop between checks: the sums not yet reduced go with it, so a restart is bitwise
+    // A stop between checks: the sums not yet reduced go with it, and with fluid loads the last step's
+    // pressures always, so that a restart is bitwise.
+    if (pending_ || fluid_.end_node.size > 0 || me_.t_pore.size() > 0) {
       en_.contact += take_sum(b_, me_.c_work, 1, 0);
       std::vector<double> v = me_.t_dissipated.download();
       for (const Array<real, B>* a : {&me_.b_work, &me_.t_pore}) {
@@ -326,9 +328,9 @@ class MechanicsModule final : public Module<B> {
     EnergySums e = en_;
     if (pending_) {  // a summary right after a stop between checks: reduce copies, leave the state as it is
       auto sum = [&](const Array<real, B>& a, idx stride, idx k) { return sum_entry(b_, a.cspan(), stride, k); };
-      e.external += sum(me_.b_work, 1, 0), e.pore_fluid += sum(me_.t_pore, 1, 0);
-      e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 2, 0);
-      e.joint_viscous += sum(me_.j_energy, 2, 1), e.contact += sum(me_.c_work, 1, 0);
+      e.external += sum(me_.b_work, 1, 0), e.pore_fluid += sum(me_.t_pore, 2, 0);
+      e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 4, 0);
+      e.joint_viscous += sum(me_.j_energy, 4, 1), e.contact += sum(me_.c_work, 1, 0);
     }
     // The works are summed at each step's start velocities; the step's central differences reach the
     // half step x - h v / 2, where the stored energy is taken, and the loads' last half step is added.
@@ -389,10 +391,10 @@ class MechanicsModule final : public Module<B> {
   /// Adds the per-entity sums of the steps since the last call to the run's (every check; deterministic).
   void take_energy() {
     en_.external += take_sum(b_, me_.b_work, 1, 0);
-    en_.pore_fluid += take_sum(b_, me_.t_pore, 1, 0);
+    en_.pore_fluid += take_sum(b_, me_.t_pore, 2, 0);
     en_.dissipated += take_sum(b_, me_.t_dissipated, 1, 0);
-    en_.joint_fluid += take_sum(b_, me_.j_energy, 2, 0);
-    en_.joint_viscous += take_sum(b_, me_.j_energy, 2, 1);
+    en_.joint_fluid += take_sum(b_, me_.j_energy, 4, 0);
+    en_.joint_viscous += take_sum(b_, me_.j_energy, 4, 1);
     en_.contact += take_sum(b_, me_.c_work, 1, 0);
     pending_ = false;
   }
