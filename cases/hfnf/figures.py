@@ -81,7 +81,7 @@ def overview(cases, path):
     fig, axs = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4.2), constrained_layout=True)
     for ax, case in zip(np.atleast_1d(axs), cases):
         out = os.path.join(os.path.abspath(case), "out")
-        runs = sorted(glob.glob(os.path.join(out, "*-results.h5")))
+        runs = sorted(glob.glob(os.path.join(out, "*-sy*-h*-results.h5")))
         if not runs:
             sys.exit("hf-nf figures: no results in %s" % out)
         finest = min(runs, key=lambda r: float(r.rsplit("-h", 1)[1].split("-")[0]))
@@ -117,7 +117,7 @@ def main():
         return
     a.case = a.case[0]
     out = os.path.join(os.path.abspath(a.case), "out")
-    runs = sorted(glob.glob(os.path.join(out, "*-results.h5")))
+    runs = sorted(glob.glob(os.path.join(out, "*-sy*-h*-results.h5")))
     if not runs:
         sys.exit("hf-nf figures: no results in %s (run `make` or `make full` first)" % out)
     if a.frames:

@@ -176,9 +176,10 @@ def main():
     sys.exit(check(name, a.expect, rows, sizes, stresses))
 
 
-def control(a, name, out, text, h, reach=0.3, max_angle=5.0):
+def control(a, name, out, text, h, reach=0.3, max_angle=5.0, end=0.12):
     """Without natural fractures the crack must run along sigma_H (x): |y| <= 2h and each wing's line
-    within max_angle of x over |x| <= reach, both wings reaching it. 0 when it holds, else the failure."""
+    within max_angle of x over |x| <= reach, both wings reaching it by t = end (the scene's end may be
+    earlier). 0 when it holds, else the failure."""
     scene = os.path.join(out, "control.toml")
     with open(scene + ".tmp", "w") as f:
         f.write(without_natural_fractures(text))
@@ -186,7 +187,7 @@ def control(a, name, out, text, h, reach=0.3, max_angle=5.0):
     log = open(os.path.join(out, "control.log"), "w")
     model, results = os.path.join(out, "control-model.h5"), os.path.join(out, "control-results.h5")
     run([os.path.join(a.bin, "hfdem-mesh"), scene, "-o", model, "--quiet", "--set", "mesh.refine[0].size=%r" % (2 * h),
-         "--set", "mesh.refine[1].size=%r" % h], log, name)
+         "--set", "mesh.refine[1].size=%r" % h, "--set", "time.end=%r" % end], log, name)
     cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--backend", a.backend, "--no-progress"]
     ts, _ = run(cmd + (["--threads", a.threads] if a.threads else []), log, name)
     dev, wings = straightness(results, reach)
