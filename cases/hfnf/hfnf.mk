@@ -1,5 +1,5 @@
 # Shared targets of cases/hf-nf-30, -60, -90 and -stress (their Makefiles set EXPECT and, for the
-# stress case, STRESS_Y), run by cases/hfnf/run.py:
+# stress case, STRESS_Y for `full` and CHECK_STRESS_Y for the check), run by cases/hfnf/run.py:
 #   make               = check: scene.toml at CHECK_SIZES on the CPU
 #   make full          both meshes (h and h/2: FULL_SIZES, h of the scene's last [[mesh.refine]] box),
 #                      on the GPU (BACKEND=cpu to run it here)
@@ -17,8 +17,8 @@ BACKEND ?= cuda
 CHECK_SIZES ?= 0.005
 FULL_SIZES ?= 0.005,0.0025
 STRESS_Y ?=
-RUN = $(PY) $(ROOT)/cases/hfnf/run.py --case $(HERE) --bin "$(BIN)" --threads "$(THREADS)" --expect $(EXPECT) \
-      $(if $(STRESS_Y),--stress-y $(STRESS_Y))
+CHECK_STRESS_Y ?= $(STRESS_Y)
+RUN = $(PY) $(ROOT)/cases/hfnf/run.py --case $(HERE) --bin "$(BIN)" --threads "$(THREADS)" --expect $(EXPECT)
 
 .PHONY: all check smoke full control figures movie build clean
 
@@ -27,12 +27,12 @@ all: check
 include $(ROOT)/cases/build.mk
 
 check: build
-	$(RUN) --sizes $(CHECK_SIZES) --backend cpu
+	$(RUN) --sizes $(CHECK_SIZES) --backend cpu $(if $(CHECK_STRESS_Y),--stress-y $(CHECK_STRESS_Y))
 
 smoke: check
 
 full: build
-	$(RUN) --sizes $(FULL_SIZES) --backend $(BACKEND)
+	$(RUN) --sizes $(FULL_SIZES) --backend $(BACKEND) $(if $(STRESS_Y),--stress-y $(STRESS_Y))
 
 control: build
 	$(RUN) --sizes $(CHECK_SIZES) --backend cpu --control

@@ -229,15 +229,18 @@ def check(name, expect, rows, sizes, stresses):
         if bad:
             return "%s: FAILED: fracture %s (h %g) is crossed, expected not (Gu-Weng)" % (name, bad[0]["fracture"], bad[0]["h"])
     else:  # the offset does not increase as sigma_x - sigma_y grows; the largest difference beats the smallest by 2h
+        # A met NF the crack has not left by the end (dilated or arrested, no re-initiation) counts as an
+        # infinite offset: the fluid stays in the NF.
         for h in sizes:
             off = []
             for sy in stresses:
-                vals = [float(r["offset"]) if r["offset"] else (0.0 if r["mode"] == "crossed" else float("nan"))
+                vals = [float(r["offset"]) if r["offset"] else (0.0 if r["mode"] == "crossed" else math.inf)
                         for r in rows if r["h"] == h and r["sigma_y"] == sy and r["mode"] != "none"]
-                if not vals or any(math.isnan(v) for v in vals):
-                    return "%s: FAILED: at sigma_y %g MPa, h %g no offset (modes %s)" % (
-                        name, sy / 1e6, h, [r["mode"] for r in rows if r["h"] == h and r["sigma_y"] == sy])
+                if not vals:
+                    return "%s: FAILED: at sigma_y %g MPa, h %g the crack met no NF" % (name, sy / 1e6, h)
                 off.append((rows[0]["sigma_x"] - sy, sum(vals) / len(vals)))
+                print("%s: sigma_x - sigma_y %g MPa, h %g: mean offset %s" % (
+                    name, off[-1][0] / 1e6, h, "none (no re-initiation)" if math.isinf(off[-1][1]) else "%.4f m" % off[-1][1]))
             off.sort()
             for (d0, o0), (d1, o1) in zip(off, off[1:]):
                 if o1 > o0 + 1e-9:
