@@ -95,8 +95,11 @@ demo: deps-render
 	@echo "demo: pictures and tables are in $(DEMO_CASE)/out/:"
 	@ls $(DEMO_CASE)/out/*.png $(DEMO_CASE)/out/*.csv | sed 's/^/  /'
 
+# Every case's check; a failing one does not stop the others, and the failures are listed at the end.
 cases: build
-	@set -e; for d in cases/*/; do [ -f $$d/Makefile ] && $(MAKE) -C $$d all; done
+	@failed=""; for d in cases/*/; do [ -f $$d/Makefile ] || continue; \
+	  $(MAKE) -C $$d all || failed="$$failed $$(basename $$d)"; done; \
+	  if [ -n "$$failed" ]; then echo "make cases: failed:$$failed" >&2; exit 1; fi
 
 # Parameter sweeps (docs/studies.md): one run per row of PARAMS (a CSV of scene keys) from SCENE, with
 # Snakemake, into OUT/rows/ID/; OUT/summary.csv and summary.png. STUDY=DIR: DIR/params.csv, DIR/scene.toml.
