@@ -750,6 +750,36 @@ TEST(MechanicsModule, EnergyBalanceOfASuddenlyLoadedBlockClosesInEveryRegime) {
   }
 }
 
+TEST(MechanicsModule, EnergyBalanceCountsTheFracturePressureOnTheWalls) {
+  // The stability suite's water-filled crack (notch in a fracture path under 5 MPa, walls clamped), with a
+  // fluid soft enough that the step resolves its wall spring (omega dt 1.4): the fluid's work on the walls
+  // is the energy the solid takes. At water's K_w (omega dt 15) it is not closed (docs/numerics.md).
+  const std::string s =
+      "[domain]\nrectangle = [-6.0, -6.0, 6.0, 6.0]\n[mesh]\nsize = 1.0\nfracture_size = 0.1\n[physics]\n"
+      "fracture_flow = true\nmechanics = true\nfracturing = true\n[fluid]\ndensity = 1000.0\nviscosity = 1.0e-3\n"
+      "bulk_modulus = 2.2e7\n[rock]\ndensity = 2700.0\nyoung_modulus = 17.0e9\npoisson_ratio = 0.2\n"
+      "tensile_strength = 5.0e6\ncohesion = 2.0e7\nfracture_energy_I = 1000.0\nfracture_energy_II = 1.0e4\n"
+      "[in_situ_stress]\nx = 5.0e6\ny = 5.0e6\n[[fracture_path]]\nfrom = [-2.0, 0.0]\nto = [2.0, 0.0]\n"
+      "tensile_strength = 0.5e6\nfracture_energy_I = 1.0\naperture = 1e-6\n[[injection]]\nat = [0.0, 0.0]\n"
+      "rate = 1e-4\n[[boundary]]\nside = \"left\"\nfix_x = true\n[[boundary]]\nside = \"right\"\nfix_x = true\n"
+      "[[boundary]]\nside = \"top\"\nfix_y = true\n[[boundary]]\nside = \"bottom\"\nfix_y = true\n"
+      "[time]\nfracture_flow = \"implicit\"\nend = 0.02\noutput_interval = 0.01\n";
+  const Model m = test::model_from_scene(s);
+  const RunOptions o = test::written_model(m, test::temp_dir());
+  run_cpu(m, o);
+  const double w = test::summary_value(o.results_path, "fluid_work");
+  const double err = test::summary_value(o.results_path, "energy_balance_error");
+  std::printf("water-filled crack, K_w 2.2e7: fluid work %.5g J/m = stored %.5g + kinetic %.3g + dissipated %.4g; "
+              "wall omega dt %.3g; balance error %.4f%%\n",
+              w, test::summary_value(o.results_path, "stored_energy"),
+              test::summary_value(o.results_path, "kinetic_energy"),
+              test::summary_value(o.results_path, "dissipated_energy"),
+              test::summary_value(o.results_path, "fluid_wall_omega_dt"), 100 * err);
+  EXPECT_GT(w, 1.0);  // the fluid does work
+  EXPECT_EQ(test::summary_value(o.results_path, "external_work"), 0.0);  // clamped walls
+  EXPECT_LT(err, 0.01);
+}
+
 TEST(MechanicsModule, JointsAtAVertexOfMoreThanSixteenCornersStayExplicitAndTheRunHolds) {
   // A fan of 20 triangles around the origin: its 20 joints (the spokes) meet at a vertex of 20 corners,
   // more than the vertex solve takes; they stay explicit at joint_penalty, and the fan, its rim fixed

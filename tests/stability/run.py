@@ -6,7 +6,9 @@ passes when the run either
   - completes with every summary number finite and no joint broken where the scene says none may break, or
   - stops with one error line that names where (a position) and when (t = ...) it failed.
 It fails when a tool crashes, hangs past its time limit, writes NaN into its summary, or stops with a
-message that does not say where and when. The table goes to stdout and OUT/stability.csv.
+message that does not say where and when. A completed scene whose every energy term the solid's balance
+accounts for (BALANCED below; docs/robustness.md) also fails when its energy balance error exceeds 1 %;
+the others report theirs. The table goes to stdout and OUT/stability.csv.
 """
 import argparse, csv, math, os, random, re, subprocess, sys, time
 
@@ -86,6 +88,15 @@ SCENES = [
                                                 size=0.5), False, 900, False),
 ]
 
+# Scenes whose every energy term the balance accounts for: loads, constraints, damping, joints and contact
+# of the solid alone, over thousands of steps. Not the fluid-driven ones: their walls ring against the
+# fluid's explicit wall spring (omega dt ~ 15) at the step's own frequency, where the step-start power of
+# the damping and the joints is not the central-difference work; nor the 1e7-step undamped run, where the
+# implicit intact joints' backward-Euler damping, summed by the step-start rule, drifts (docs/robustness.md).
+BALANCED = {"joint-penalty-1e4", "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures",
+            "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load"}
+BALANCE_TOLERANCE = 0.01
+
 WHERE = re.compile(r"\(\s*-?[\d.e+-]+,\s*-?[\d.e+-]+\)")
 WHEN = re.compile(r"t = -?[\d.e+-]+ s")
 
@@ -106,28 +117,34 @@ def run_one(name, scene, may_break, limit, out, bindir):
     m = subprocess.run([os.path.join(bindir, "hfdem-mesh"), os.path.join(d, "scene.toml"), "-o", model, "--quiet"],
                        capture_output=True, text=True)
     if m.returncode != 0:
-        return "FAIL", "hfdem-mesh: " + m.stderr.strip(), 0.0
+        return "FAIL", "hfdem-mesh: " + m.stderr.strip(), 0.0, None
     t0 = time.time()
     try:
         r = subprocess.run([os.path.join(bindir, "hfdem-solve"), model, "-o", results, "--no-progress", "--quiet"],
                            capture_output=True, text=True, timeout=limit)
     except subprocess.TimeoutExpired:
-        return "FAIL", f"hfdem-solve ran past {limit} s", time.time() - t0
+        return "FAIL", f"hfdem-solve ran past {limit} s", time.time() - t0, None
     wall = time.time() - t0
     err = r.stderr.strip().splitlines()
     if r.returncode == 0:
         s = summary(results)
         bad = [k for k, v in s.items() if isinstance(v, float) and not math.isfinite(v)]
+        balance = s.get("energy_balance_error")
         if bad:
-            return "FAIL", "completed with non-finite " + ", ".join(bad), wall
+            return "FAIL", "completed with non-finite " + ", ".join(bad), wall, balance
         if may_break is False and s.get("broken_joints", 0) > 0:
-            return "FAIL", f"completed, but {int(s['broken_joints'])} joints broke", wall
+            return "FAIL", f"completed, but {int(s['broken_joints'])} joints broke", wall, balance
         ke = s.get("kinetic_energy_ratio", -1)
-        return "completed", f"{int(s['steps'])} steps, kinetic/strain energy {ke:.2g}, broken joints " \
-                            f"{int(s.get('broken_joints', 0))}", wall
+        what = f"{int(s['steps'])} steps, kinetic/strain energy {ke:.2g}, broken joints " \
+               f"{int(s.get('broken_joints', 0))}, energy balance error " + \
+               ("n/a" if balance is None else f"{100 * balance:.3g} %") + \
+               ("" if name in BALANCED else " (not checked)")
+        if name in BALANCED and (balance is None or not balance <= BALANCE_TOLERANCE):
+            return "FAIL", what + f" above {100 * BALANCE_TOLERANCE:g} %", wall, balance
+        return "completed", what, wall, balance
     if r.returncode == 1 and len(err) == 1 and WHERE.search(err[0]) and WHEN.search(err[0]):
-        return "stopped", err[0].replace("hfdem-solve: error: ", ""), wall
-    return "FAIL", f"exit {r.returncode}: " + " | ".join(err[-3:]), wall
+        return "stopped", err[0].replace("hfdem-solve: error: ", ""), wall, None
+    return "FAIL", f"exit {r.returncode}: " + " | ".join(err[-3:]), wall, None
 
 
 def main():
@@ -144,14 +161,15 @@ def main():
             continue
         if a.only and name not in a.only.split(","):
             continue
-        verdict, what, wall = run_one(name, scene, may_break, limit, a.out, a.bin)
+        verdict, what, wall, balance = run_one(name, scene, may_break, limit, a.out, a.bin)
         failed += verdict == "FAIL"
-        rows.append((name, verdict, f"{wall:.1f}", what))
+        rows.append((name, verdict, f"{wall:.1f}", "" if balance is None else f"{balance:.3g}",
+                     "yes" if name in BALANCED else "no", what))
         print(f"{'FAIL' if verdict == 'FAIL' else 'PASS'} stability {name}: {verdict} in {wall:.1f} s: {what}",
               flush=True)
     with open(os.path.join(a.out, "stability.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["scene", "verdict", "wall_s", "detail"])
+        w.writerow(["scene", "verdict", "wall_s", "energy_balance_error", "balance_checked", "detail"])
         w.writerows(rows)
     print(f"stability: {len(rows) - failed} of {len(rows)} scenes passed (table in {a.out}/stability.csv)")
     return 1 if failed else 0

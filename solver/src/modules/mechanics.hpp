@@ -343,7 +343,13 @@ class MechanicsModule final : public Module<B> {
     const real dissipated = e.dissipated + e.joint_viscous + e.contact + (joint_work() - e.joint_work0) -
                             (joint_el - e.joint_elastic0);
     const real in = e.external + e.pore_fluid + e.joint_fluid, out = stored + kinetic + dissipated;
-    const real scale = std::fmax(std::fabs(in), std::fabs(out));
+    // A floor for a run that does next to nothing: 1e-9 of the in-situ stress's own energy sum A0 s0:s0/(4G)
+    // (roundoff of the contact faces under it reads 1e-12 of it on the stability suite's fractured block).
+    const auto& mt = su_.material;
+    real area = 0;
+    for (real a : su_.area0) area += a;
+    const real floor = 1e-9 * area * (mt.sxx0 * mt.sxx0 + mt.syy0 * mt.syy0 + 2 * mt.sxy0 * mt.sxy0) / (2 * mt.dev);
+    const real scale = std::fmax(floor, std::fmax(std::fabs(in), std::fabs(out)));
     nums["external_work"] = e.external;
     nums["fluid_work"] = e.pore_fluid + e.joint_fluid;
     nums["stored_energy"] = stored;
