@@ -75,7 +75,8 @@ def without_natural_fractures(text):
 
 def straightness(results, reach, direction=(1.0, 0.0)):
     """Broken rock joints within `reach` of the injection along `direction`: the largest distance from the
-    axis [m], and per wing the angle [deg] of the least-squares line through their midpoints."""
+    axis [m], and per wing (side, its tip over all broken joints [m], the angle [deg] of the
+    least-squares line through the midpoints within reach)."""
     import h5py
     import numpy as np
     f = h5py.File(results, "r")
@@ -93,11 +94,9 @@ def straightness(results, reach, direction=(1.0, 0.0)):
     wings = []
     for side in (-1, 1):
         w = sel & (side * s > 0)
-        if w.sum() >= 2:
-            slope = np.polyfit(s[w], d[w], 1)[0]
-            wings.append((side, float(s[w].min() if side < 0 else s[w].max()), abs(math.degrees(math.atan(slope)))))
-        else:
-            wings.append((side, 0.0, float("nan")))
+        tip = float(np.abs(s[broken & (side * s > 0)]).max()) if (broken & (side * s > 0)).any() else 0.0
+        slope = np.polyfit(s[w], d[w], 1)[0] if w.sum() >= 2 else float("nan")
+        wings.append((side, side * tip, abs(math.degrees(math.atan(slope)))))
     return (float(np.abs(d[sel]).max()) if sel.any() else float("nan")), wings
 
 
