@@ -231,6 +231,7 @@ struct MechanicsState {
   // coupled), boundary row, joint (4: fluid work, viscous dissipation, last wall force per end) and contact
   // pair until reduced; initial y for gravity's work.
   Array<real, B> t_dissipated, t_pore, b_work, j_energy, c_work, y_start;
+  Array<real, B> j_rate, v_work;  // undamped: gap rates per joint end, the vertex solve's work per vertex
   idx searched_broken = -1;  // broken joints at the last search
   long long searches = 0;
 
@@ -271,6 +272,10 @@ struct MechanicsState {
       j_implicit = Array<std::int8_t, B>("mechanics", s.j_implicit);
       j_shift = Array<real, B>("mechanics", 4 * nj);
       j_spring = Array<real, B>("mechanics", 6 * nj);
+      if (s.material.eta == 0) {  // undamped: the vertex solve's share of the energy balance (docs/numerics.md)
+        j_rate = Array<real, B>("mechanics", 4 * nj);
+        v_work = Array<real, B>("mechanics", static_cast<idx>(s.v_corner_begin.size() - 1));
+      }
       v_corner_begin = Array<idx, B>("mechanics", s.v_corner_begin);
       v_corner = Array<idx, B>("mechanics", s.v_corner);
       v_end_begin = Array<idx, B>("mechanics", s.v_end_begin);
@@ -298,7 +303,7 @@ struct MechanicsState {
   joints::JointView joints() {
     return {j_length0.size(), j_corner.cspan(),   j_length0.cspan(), j_material.cspan(), j_damage.span(),
             j_slip.span(),     j_break_time.span(), j_work.span(),     j_mode.span(),      j_implicit.cspan(),
-            j_shift.span(),    j_spring.span()};
+            j_shift.span(),    j_spring.span(),     j_rate.span()};
   }
   joints::VertexView vertices() const {
     return {v_corner_begin.size() > 0 ? v_corner_begin.size() - 1 : 0, v_corner_begin.cspan(), v_corner.cspan(),

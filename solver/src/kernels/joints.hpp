@@ -98,6 +98,8 @@ struct JointView {
   Span<real> shift;                // 4 per joint: opening and slip offsets of each end since its release
   Span<real> spring;               // 6 per joint: per end the spring kn L / 2 left to the vertex solve (0: none)
                                    // and the gap x_b - x_a, y_b - y_a at the step's start
+  Span<real> rate;                 // 4 per joint or empty: per end the gap's rate at the step's start (the
+                                   // energy balance of the vertex solve, implicit_solve)
 };
 
 struct Loading {
@@ -213,6 +215,10 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
         j.spring[6 * k + 3 * i] = released ? 0.0 : ki * 0.5 * len;
         j.spring[6 * k + 3 * i + 1] = gap[2 * i];
         j.spring[6 * k + 3 * i + 2] = gap[2 * i + 1];
+        if (j.rate.size > 0 && !released) {
+          j.rate[4 * k + 2 * i] = vx[nb[i]] - vx[na[i]];
+          j.rate[4 * k + 2 * i + 1] = vy[nb[i]] - vy[na[i]];
+        }
       }
     real sn[2], tau[2];
     for (int i = 0; i < 2; ++i) {
@@ -345,10 +351,14 @@ constexpr int kMaxFan = 16;  // corners per vertex the solve takes; joints at la
 /// x* = x + dt v*): the ends' springs k (and their viscosity beta k) act at the step's end,
 /// (M + (dt^2 + dt beta) L) v = M v* + dt k g over the corners of each vertex, L the springs' Laplacian
 /// and g the gaps at the step's start; then x = x* + dt (v - v*). A constrained direction is left as is
-/// (every corner of a vertex shares the vertex's constraint).
+/// (every corner of a vertex shares the vertex's constraint). With `work` (1 per vertex) and the gap rates
+/// at the step's start (`rate`, JointView), adds the energy the springs take beyond `joint_work`'s
+/// step-start sum k g^n . dg^(n-1/2): their force at the step's end, k g^(n+1) + beta k dg/dt^(n+1/2), on
+/// the mean of the gap rates before and after the step (docs/numerics.md, energy balance).
 template <class B>
 void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, Span<real> vy, Span<const real> mass,
-                    Span<const idx> bc, Span<const std::int8_t> fix, Span<const real> spring, real beta, real dt) {
+                    Span<const idx> bc, Span<const std::int8_t> fix, Span<const real> spring, real beta, real dt,
+                    Span<const real> rate = {}, Span<real> work = {}) {
   forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
     const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
     const idx q0 = v.end_begin[i], nq = v.end_begin[i + 1] - q0;
@@ -432,6 +442,20 @@ void implicit_solve(B, VertexView v, Span<real> x, Span<real> y, Span<real> vx, 
         vy[c] = by[p];
       }
     }
+    if (work.size == 0) return;
+    real wk = 0;
+    for (idx q = 0; q < nq; ++q) {
+      const idx code = v.end[q0 + q];
+      const real k = spring[3 * code];
+      if (!(k > 0)) continue;
+      const idx ca = v.corner[c0 + v.end_local[2 * (q0 + q)]], cb = v.corner[c0 + v.end_local[2 * (q0 + q) + 1]];
+      const real g0x = spring[3 * code + 1], g0y = spring[3 * code + 2];  // gap and its rate at the start
+      const real r0x = rate[2 * code], r0y = rate[2 * code + 1];
+      const real r1x = vx[cb] - vx[ca], r1y = vy[cb] - vy[ca];  // after the step
+      const real fx = k * (g0x + dt * r1x) + beta * k * r1x, fy = k * (g0y + dt * r1y) + beta * k * r1y;
+      wk += dt * (0.5 * (fx * (r0x + r1x) + fy * (r0y + r1y)) - k * (g0x * r0x + g0y * r0y));
+    }
+    work[i] += wk;
   });
 }
 

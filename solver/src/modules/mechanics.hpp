@@ -133,7 +133,8 @@ void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::Fl
                   mass_damping, t, h, {me.t_dissipated.span(), me.t_pore.span(), me.b_work.span()});
   if (me.v_end.size() > 0)
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
-                           me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h);
+                           me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h, me.j_rate.cspan(),
+                           me.v_work.span());
 }
 
 /// Sum of entry `k` of every `stride`-long record of `v` (fixed-chunk reduce_sum: deterministic).
@@ -217,7 +218,10 @@ class MechanicsModule final : public Module<B> {
         me_.t_dissipated.upload(std::vector<real>(v.begin(), v.begin() + ne));
         me_.b_work.upload(std::vector<real>(v.begin() + ne, v.begin() + ne + nb));
         if (np > 0) me_.t_pore.upload(std::vector<real>(v.begin() + ne + nb, v.end()));
-        me_.j_energy.upload(r.get(schema::kEnergyJoints, me_.j_energy.size()));
+        const std::size_t nj4 = me_.j_energy.size(), nv = me_.v_work.size();
+        const auto& u = r.get(schema::kEnergyJoints, nj4 + nv);
+        me_.j_energy.upload(std::vector<real>(u.begin(), u.begin() + nj4));
+        if (nv > 0) me_.v_work.upload(std::vector<real>(u.begin() + nj4, u.end()));
         pending_ = r.fields.count(schema::kEnergyTriangles) > 0;
       }
     }
@@ -287,7 +291,10 @@ class MechanicsModule final : public Module<B> {
         v.insert(v.end(), w.begin(), w.end());
       }
       f[schema::kEnergyTriangles] = std::move(v);
-      f[schema::kEnergyJoints] = me_.j_energy.download();
+      std::vector<double> u = me_.j_energy.download();
+      const auto vw = me_.v_work.download();
+      u.insert(u.end(), vw.begin(), vw.end());
+      f[schema::kEnergyJoints] = std::move(u);
     }
     f[schema::kEnergyState] = en_.pack();
     if (!su_.adaptive_damping) return;
@@ -330,7 +337,7 @@ class MechanicsModule final : public Module<B> {
       auto sum = [&](const Array<real, B>& a, idx stride, idx k) { return sum_entry(b_, a.cspan(), stride, k); };
       e.external += sum(me_.b_work, 1, 0), e.pore_fluid += sum(me_.t_pore, 2, 0);
       e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 4, 0);
-      e.joint_viscous += sum(me_.j_energy, 4, 1), e.contact += sum(me_.c_work, 1, 0);
+      e.joint_viscous += sum(me_.j_energy, 4, 1) + sum(me_.v_work, 1, 0), e.contact += sum(me_.c_work, 1, 0);
     }
     // The works are summed at each step's start velocities; the step's central differences reach the
     // half step x - h v / 2, where the stored energy is taken, and the loads' last half step is added.
@@ -401,6 +408,7 @@ class MechanicsModule final : public Module<B> {
     en_.dissipated += take_sum(b_, me_.t_dissipated, 1, 0);
     en_.joint_fluid += take_sum(b_, me_.j_energy, 4, 0);
     en_.joint_viscous += take_sum(b_, me_.j_energy, 4, 1);
+    en_.joint_viscous += take_sum(b_, me_.v_work, 1, 0);  // the implicit intact springs (vertex solve)
     en_.contact += take_sum(b_, me_.c_work, 1, 0);
     pending_ = false;
   }
