@@ -89,12 +89,12 @@ SCENES = [
 ]
 
 # Scenes whose every energy term the balance accounts for: loads, constraints, damping, joints and contact
-# of the solid alone, over thousands of steps. Not the fluid-driven ones: their walls ring against the
-# fluid's explicit wall spring (omega dt ~ 15) at the step's own frequency, where the step-start power of
-# the damping and the joints is not the central-difference work; nor the 1e7-step undamped run, where the
-# implicit intact joints' backward-Euler damping, summed by the step-start rule, drifts (docs/robustness.md).
+# of the solid alone. Not the fluid-driven ones: their walls ring against the fluid's explicit wall spring
+# (omega dt ~ 15) at the step's own frequency, where the step-start power of the damping and the joints is
+# not the central-difference work (docs/robustness.md).
 BALANCED = {"joint-penalty-1e4", "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures",
-            "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load"}
+            "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load",
+            "long-run-1e7-steps-undamped"}
 BALANCE_TOLERANCE = 0.01
 
 WHERE = re.compile(r"\(\s*-?[\d.e+-]+,\s*-?[\d.e+-]+\)")
