@@ -55,16 +55,6 @@ Model grid(const std::string& toml, int nx, int ny, const std::vector<Mark>& mar
   return m;
 }
 
-/// Joint between the vertices at (xa, ya) and (xb, yb); -1 if none.
-int joint_at(const Model& m, double xa, double ya, double xb, double yb) {
-  for (int j = 0; j < m.n_joints(); ++j) {
-    const int e = m.joint_tri[2 * j], k = m.joint_edge[2 * j];
-    const int a = m.tri_vertex[3 * e + k], b = m.tri_vertex[3 * e + (k + 1) % 3];
-    auto at = [&](int v, double x, double y) { return std::hypot(m.vx[v] - x, m.vy[v] - y) < 1e-9; };
-    if ((at(a, xa, ya) && at(b, xb, yb)) || (at(a, xb, yb) && at(b, xa, ya))) return j;
-  }
-  return -1;
-}
 int segment_on(const Model& m, int j) {
   for (int s = 0; s < m.n_fsegs(); ++s)
     if (m.fseg_joint[s] == j) return s;
@@ -134,10 +124,10 @@ struct Line {
       marks.push_back({k, 2, k + 1, 2, k < 6 ? mesher::Owner::Path : mesher::Owner::Fracture, 0});
     m = grid(kLineScene, 8, 4, marks, 0.75, 0.5);
     for (int k = 0; k < 8; ++k) {
-      edge_joint[k] = joint_at(m, kH * k, 0.5, kH * (k + 1), 0.5);
+      edge_joint[k] = test::joint_at(m, kH * k, 0.5, kH * (k + 1), 0.5);
       edge_seg[k] = segment_on(m, edge_joint[k]);
     }
-    diagonal = joint_at(m, 0.5, 0.0, 0.25, 0.25);
+    diagonal = test::joint_at(m, 0.5, 0.0, 0.25, 0.25);
     for (int k = 0; k < 8; ++k)
       if (edge_joint[k] < 0 || edge_seg[k] < 0) throw std::runtime_error("line model: edge " + std::to_string(k) + " missing");
     if (diagonal < 0) throw std::runtime_error("line model: no diagonal joint");
@@ -277,7 +267,7 @@ to = [0.5, 2.0]
   const Model m = grid(scene, 4, 8, marks, 0.5, 1.25);
   Output o{0.5, std::vector<double>(m.n_joints(), 0.0), std::vector<double>(m.n_fsegs(), 2e-4),
            std::vector<double>(m.n_fnodes(), 3e6)};
-  for (const int k : {3, 4, 5}) o.damage[joint_at(m, 0.5, kH * k, 0.5, kH * (k + 1))] = 1;
+  for (const int k : {3, 4, 5}) o.damage[test::joint_at(m, 0.5, kH * k, 0.5, kH * (k + 1))] = 1;
   const ResultsFile f(m, {o});
   const std::vector<FractureRow> rows = fracture_rows(open_results(f.path));
   ASSERT_EQ(rows.size(), 1u);

@@ -263,16 +263,6 @@ Model grid(const std::string& toml) {
   return m;
 }
 
-int joint_at(const Model& m, double xa, double ya, double xb, double yb) {
-  for (int j = 0; j < m.n_joints(); ++j) {
-    const int e = m.joint_tri[2 * j], k = m.joint_edge[2 * j];
-    const int a = m.tri_vertex[3 * e + k], b = m.tri_vertex[3 * e + (k + 1) % 3];
-    auto at = [&](int v, double x, double y) { return std::hypot(m.vx[v] - x, m.vy[v] - y) < 1e-9; };
-    if ((at(a, xa, ya) && at(b, xb, yb)) || (at(a, xb, yb) && at(b, xa, ya))) return j;
-  }
-  return -1;
-}
-
 /// Output 0 intact; output 1 (t = 1) with the edges along y = 1 from x = 0.25 k to 0.25 (k+1) broken
 /// for k in `broken` (break time 0.1 k), fracture pressure `p` everywhere. Fields in `drop` left out.
 struct ResultsFile {
@@ -288,7 +278,7 @@ struct ResultsFile {
         if (m.joint_kind[j] == static_cast<std::int8_t>(JointKind::Fracture)) damage[j] = 1, when[j] = 0;
       if (i == 1)
         for (const int k : broken) {
-          const int j = joint_at(m, 0.25 * k, 1.0, 0.25 * (k + 1), 1.0);
+          const int j = test::joint_at(m, 0.25 * k, 1.0, 0.25 * (k + 1), 1.0);
           damage[j] = 1;
           when[j] = 0.1 * k;
         }
@@ -339,7 +329,7 @@ Outcome run_post(const std::string& dir, const std::string& args) {
 
 TEST(PostInteractionResults, ModesFromAGrowthAnywhereModel) {
   const Model m = grid(kScene);
-  ASSERT_EQ(m.joint_kind[joint_at(m, 1.25, 1.0, 1.5, 1.0)], static_cast<std::int8_t>(JointKind::Path));
+  ASSERT_EQ(m.joint_kind[test::joint_at(m, 1.25, 1.0, 1.5, 1.0)], static_cast<std::int8_t>(JointKind::Path));
   {  // across: x 0.5 .. 1.25, then 1.25 .. 2.0
     const ResultsFile f(m, {2, 3, 4, 5, 6, 7}, 0);
     const std::vector<InteractionRow> rows = interaction_rows(open_results(f.path));

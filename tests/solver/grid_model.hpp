@@ -1,6 +1,7 @@
 // Structured test models without gmsh: an nx x ny grid of split squares, with marked edges on fractures
 // or fracture paths (a vertical fracture in the short form), through the real topology builder.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,17 @@ inline Model grid_model(const std::string& scene_toml, int nx, int ny, int i_fra
   if (i_frac > 0)
     for (int j = j0; j < j1; ++j) marks.push_back({i_frac, j, i_frac, j + 1, mesher::Owner::Fracture, 0});
   return grid_model(scene_toml, nx, ny, marks);
+}
+
+/// Joint between the vertices at (xa, ya) and (xb, yb); -1 if none.
+inline int joint_at(const Model& m, double xa, double ya, double xb, double yb) {
+  for (int j = 0; j < m.n_joints(); ++j) {
+    const int e = m.joint_tri[2 * j], k = m.joint_edge[2 * j];
+    const int a = m.tri_vertex[3 * e + k], b = m.tri_vertex[3 * e + (k + 1) % 3];
+    auto at = [&](int v, double x, double y) { return std::hypot(m.vx[v] - x, m.vy[v] - y) < 1e-9; };
+    if ((at(a, xa, ya) && at(b, xb, yb)) || (at(a, xb, yb) && at(b, xa, ya))) return j;
+  }
+  return -1;
 }
 
 }  // namespace hfdem::test
