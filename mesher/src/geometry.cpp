@@ -60,6 +60,8 @@ Pslg build_pslg(const Scene& s) {
   const double tol = kSnapRelative * s.extent();
   g.tolerance = tol;
   g.refine = s.refine;
+  g.algorithm = s.mesh_algorithm;
+  g.jitter = s.mesh_jitter;
   std::vector<Input> in;
   const std::size_t nd = s.domain.size();
   for (std::size_t i = 0; i < nd; ++i) {

@@ -22,6 +22,8 @@ struct Pslg {
   std::vector<std::string> warnings;
   double tolerance = 0;           // snapping distance [m]
   std::vector<RefineBox> refine;  // mesh.refine boxes
+  int algorithm = 6;              // gmsh Mesh.Algorithm (mesh.algorithm)
+  double jitter = 0;              // mesh.jitter
 };
 
 /// Relative snapping tolerance: points closer than this times the domain diagonal are merged.

@@ -4,6 +4,8 @@
 #include <gmsh.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 #include <unordered_map>
 
 #include "error.hpp"
@@ -24,6 +26,57 @@ struct GmshSession {
 }  // namespace
 
 TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size);
+
+/// mesh.jitter: moves each vertex off the boundary, fractures and paths by a random offset of up to
+/// `jitter` times its shortest edge (fixed seed: the same scene gives the same mesh), so that rows of
+/// equal-sided triangles do not steer cracks. A move that would shrink an incident triangle below 30 %
+/// of its area is retried smaller, then dropped.
+void jitter_mesh(TriMesh& m, double jitter) {
+  const std::size_t nv = m.x.size(), nt = m.tri.size() / 3;
+  std::vector<char> fixed(nv, 0);
+  for (const auto& kv : m.labels) fixed[kv.first.first] = fixed[kv.first.second] = 1;
+  std::vector<double> hmin(nv, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> start(nv + 1, 0), list(3 * nt);
+  auto area = [&](std::size_t t) {
+    const std::int32_t* v = &m.tri[3 * t];
+    return (m.x[v[1]] - m.x[v[0]]) * (m.y[v[2]] - m.y[v[0]]) - (m.x[v[2]] - m.x[v[0]]) * (m.y[v[1]] - m.y[v[0]]);
+  };
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = m.tri[3 * t + k], b = m.tri[3 * t + (k + 1) % 3];
+      const double l = std::hypot(m.x[b] - m.x[a], m.y[b] - m.y[a]);
+      hmin[a] = std::fmin(hmin[a], l);
+      hmin[b] = std::fmin(hmin[b], l);
+      ++start[a + 1];
+    }
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  std::vector<double> area0(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    area0[t] = area(t);
+    for (int k = 0; k < 3; ++k) list[fill[m.tri[3 * t + k]]++] = t;
+  }
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    double dx, dy;
+    do {
+      dx = u(rng);
+      dy = u(rng);
+    } while (dx * dx + dy * dy > 1);
+    if (fixed[v]) continue;
+    const double x0 = m.x[v], y0 = m.y[v];
+    for (double r = jitter * hmin[v]; r > 0.1 * jitter * hmin[v]; r *= 0.5) {
+      m.x[v] = x0 + r * dx;
+      m.y[v] = y0 + r * dy;
+      bool ok = true;
+      for (std::size_t i = start[v]; i < start[v + 1] && ok; ++i) ok = area(list[i]) > 0.3 * area0[list[i]];
+      if (ok) break;
+      m.x[v] = x0;
+      m.y[v] = y0;
+    }
+  }
+}
 
 double estimate_triangles(const Pslg& g, double size, double fracture_size) {
   double area2 = 0, length = 0;
@@ -120,7 +173,7 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
     gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
   }
   gmsh::option::setNumber("Mesh.MeshSizeMax", size);
-  gmsh::option::setNumber("Mesh.Algorithm", 6);
+  gmsh::option::setNumber("Mesh.Algorithm", g.algorithm);
   gmsh::model::mesh::generate(2);
 
   TriMesh m;
@@ -161,6 +214,7 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
       m.labels[key] = *e;
     }
   }
+  if (g.jitter > 0) jitter_mesh(m, g.jitter);
   return m;
 }
 

@@ -455,6 +455,13 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     s.mesh_size = t.positive("size", 0);
     s.fracture_size = t.positive("fracture_size", s.mesh_size);
     s.max_triangles = t.positive("max_triangles", s.max_triangles);
+    const std::string alg = t.string("algorithm", "frontal-delaunay");
+    if (alg == "frontal-delaunay") s.mesh_algorithm = 6;
+    else if (alg == "delaunay") s.mesh_algorithm = 5;
+    else if (alg == "meshadapt") s.mesh_algorithm = 1;
+    else t.fail("algorithm", "expected \"frontal-delaunay\", \"delaunay\" or \"meshadapt\" (got \"" + alg + "\")");
+    s.mesh_jitter = t.number("jitter", 0.0);
+    if (!(s.mesh_jitter >= 0 && s.mesh_jitter <= 0.3)) t.fail("jitter", "must be in [0, 0.3]");
     const auto boxes = table_array(t, "refine");
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       Table r(boxes[i], "mesh.refine[" + std::to_string(i) + "]", file);

@@ -64,6 +64,8 @@ struct Scene {
   bool is_rectangle = false;
   double mesh_size = 0, fracture_size = 0;
   std::vector<RefineBox> refine;
+  int mesh_algorithm = 6;    // mesh.algorithm: gmsh Mesh.Algorithm (6 Frontal-Delaunay, 5 Delaunay, 1 MeshAdapt)
+  double mesh_jitter = 0;    // mesh.jitter: interior vertices moved by up to this times their shortest edge
   double max_triangles = 1e7;  // mesh.max_triangles: larger meshes are refused before meshing
   Params params;
   std::vector<FractureSpec> fractures;  // [[fracture]] entries, then each [[fracture_set]]'s in order

@@ -380,6 +380,63 @@ TEST(TopologyGeometry, RefineBoxMeshesItsAreaAtItsOwnSize) {
   EXPECT_LT(m.n_triangles(), 1.4 * est);
 }
 
+TEST(TopologyGeometry, JitterMovesOnlyInteriorVerticesAndKeepsTheTopology) {
+  const std::string frac = fracture_toml({0.5, 0.7, 1.5, 1.3});
+  const Built a = build(box_scene(frac, 0.1));
+  std::string jit = box_scene(frac, 0.1);
+  jit.insert(jit.find("size = ") , "jitter = 0.25\n");
+  const Built j = build(jit), j2 = build(jit);
+  ASSERT_EQ(a.mesh.tri, j.mesh.tri);  // same gmsh mesh, same connectivity
+  ASSERT_EQ(j.mesh.x, j2.mesh.x);     // fixed seed: the same scene gives the same mesh
+  std::set<std::int32_t> fixed;
+  for (const auto& kv : a.mesh.labels) fixed.insert(kv.first.first), fixed.insert(kv.first.second);
+  std::vector<double> hmin(a.mesh.x.size(), 1e9);
+  for (std::size_t t = 0; t < a.mesh.tri.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const int p = a.mesh.tri[t + k], q = a.mesh.tri[t + (k + 1) % 3];
+      const double l = std::hypot(a.mesh.x[q] - a.mesh.x[p], a.mesh.y[q] - a.mesh.y[p]);
+      hmin[p] = std::min(hmin[p], l), hmin[q] = std::min(hmin[q], l);
+    }
+  int moved = 0, interior = 0;
+  for (std::size_t v = 0; v < a.mesh.x.size(); ++v) {
+    const double d = std::hypot(j.mesh.x[v] - a.mesh.x[v], j.mesh.y[v] - a.mesh.y[v]);
+    if (fixed.count(static_cast<std::int32_t>(v))) {
+      EXPECT_EQ(d, 0) << "vertex " << v << " on the boundary or the fracture moved";
+      continue;
+    }
+    ++interior;
+    EXPECT_LE(d, 0.25 * hmin[v] * (1 + 1e-12)) << "vertex " << v;
+    if (d > 0.02 * hmin[v]) ++moved;
+  }
+  EXPECT_GT(moved, 0.8 * interior);
+  for (std::size_t t = 0; t < j.mesh.tri.size(); t += 3) {
+    const auto& x = j.mesh.x;
+    const auto& y = j.mesh.y;
+    const int p = j.mesh.tri[t], q = j.mesh.tri[t + 1], r = j.mesh.tri[t + 2];
+    EXPECT_GT((x[q] - x[p]) * (y[r] - y[p]) - (x[r] - x[p]) * (y[q] - y[p]), 0) << "triangle " << t / 3;
+  }
+}
+
+TEST(TopologyGeometry, MeshAlgorithmAndJitterAreChecked) {
+  auto error_of = [](const std::string& toml) {
+    try {
+      parse_scene(toml, "topology.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string bad = box_scene("", 0.1);
+  bad.insert(bad.find("size = "), "algorithm = \"quad\"\n");
+  EXPECT_THAT(error_of(bad), HasSubstr("mesh.algorithm"));
+  std::string far = box_scene("", 0.1);
+  far.insert(far.find("size = "), "jitter = 0.5\n");
+  EXPECT_THAT(error_of(far), HasSubstr("mesh.jitter"));
+  std::string del = box_scene("", 0.1);
+  del.insert(del.find("size = "), "algorithm = \"delaunay\"\n");
+  EXPECT_EQ(build(del).scene.mesh_algorithm, 5);
+}
+
 TEST(TopologyGeometry, GrowthAnywhereMakesEveryRockJointAGrowthSegmentWithTheRocksStrength) {
   const std::string scene =
       "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.25\n[physics]\nfracture_flow = true\n"
