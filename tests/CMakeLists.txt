@@ -51,3 +51,6 @@ foreach(mk ${case_makefiles})
   add_test(NAME case_${case_name} COMMAND make -s -C ${case_dir} check SKIP_BUILD=1)
   set_tests_properties(case_${case_name} PROPERTIES LABELS smoke RUN_SERIAL TRUE)
 endforeach()
+# The mesh must not steer a crack grown anywhere: hf-nf-90 without its natural fractures runs straight.
+add_test(NAME case_hf-nf-control COMMAND make -s -C ${CMAKE_SOURCE_DIR}/cases/hf-nf-90 control SKIP_BUILD=1)
+set_tests_properties(case_hf-nf-control PROPERTIES LABELS smoke RUN_SERIAL TRUE)
