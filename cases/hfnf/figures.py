@@ -106,12 +106,48 @@ def overview(cases, path):
     print("hf-nf figures: %s" % path)
 
 
+def offsets(summaries, path):
+    """Offset against sigma_x - sigma_y, one marker per natural fracture and element size, from the runs'
+    out/summary.csv files; an NF the crack never left (no re-initiation) sits on the top line."""
+    rows = [r for f in summaries for r in csv.DictReader(open(f))]
+    if not rows:
+        sys.exit("hf-nf figures: no rows in %s" % ", ".join(summaries))
+    finite = [float(r["offset"]) for r in rows if r["offset"]]
+    top = 1.25 * max(finite + [0.02])
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), constrained_layout=True)
+    for h in sorted({float(r["h"]) for r in rows}):
+        for mode, mark in (("crossed", "o"), ("arrested", "s"), ("dilated", "^")):
+            sel = [r for r in rows if float(r["h"]) == h and r["mode"] == mode]
+            if sel:
+                ax.scatter([float(r["stress_difference"]) / 1e6 for r in sel],
+                           [100 * (float(r["offset"]) if r["offset"] else top) for r in sel],
+                           marker=mark, s=45, alpha=0.8, label="%s, h = %g mm" % (mode, 1e3 * h))
+        ax.axhline(100 * max(3 * h, 0.01), color="0.6", lw=0.8, ls=":")
+    ax.axhline(100 * top, color="0.3", lw=0.8, ls="--")
+    ax.text(ax.get_xlim()[0], 100 * top, " no re-initiation", va="bottom", fontsize=8)
+    ax.set_xlabel(r"$\sigma_x - \sigma_y$ [MPa]")
+    ax.set_ylabel("offset along the NF [cm]")
+    ax.set_title("hf-nf-stress (60 deg): re-initiation offset (dotted: crossed below)", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.savefig(path + ".tmp.png", dpi=100)
+    plt.close(fig)
+    os.replace(path + ".tmp.png", path)
+    print("hf-nf figures: %s" % path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--case", action="append", required=True, help="case folder (several with --overview)")
+    ap.add_argument("--case", action="append", default=[], help="case folder (several with --overview)")
+    ap.add_argument("--offsets", default="", help="PNG: offset against sigma_x - sigma_y from --summary files")
+    ap.add_argument("--summary", action="append", default=[], help="an out/summary.csv (with --offsets)")
     ap.add_argument("--frames", action="store_true")
     ap.add_argument("--overview", default="", help="PNG: one panel per --case (the study's picture)")
     a = ap.parse_args()
+    if a.offsets:
+        offsets(a.summary, a.offsets)
+        return
+    if not a.case:
+        ap.error("--case is required")
     if a.overview:
         overview(a.case, a.overview)
         return

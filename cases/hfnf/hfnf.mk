@@ -4,7 +4,8 @@
 #   make full          both meshes (h and h/2: FULL_SIZES, h of the scene's last [[mesh.refine]] box),
 #                      on the GPU (BACKEND=cpu to run it here)
 #   make control       scene.toml without its natural fractures: the crack must run straight along x
-#   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib)
+#   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib) and
+#                      out/offsets.png (offset against sigma_x - sigma_y from out/summary.csv)
 #   make movie         out/frames/*.png, one per output of the finest run, for an animation
 #   make clean
 # BIN=DIR runs the tools from DIR (default ROOT/build/bin); THREADS=N sets the solver's threads.
@@ -39,6 +40,7 @@ control: build
 
 figures: build
 	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE)
+	$(PY) $(ROOT)/cases/hfnf/figures.py --offsets $(HERE)/out/offsets.png --summary $(HERE)/out/summary.csv
 
 movie: build
 	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE) --frames
