@@ -363,6 +363,12 @@ TEST(Coupling, GrowingFractureHoldsExactlyTheInjectedFluidWithEitherScheme) {
         cavitated += fl[c] > 0 && pf[c] == 0;
       }
     }
+    if (implicit) {  // the solver keeps its ordering while the pattern holds, and redoes it as the crack grows
+      const double solves = test::summary_value(o.results_path, "fracture_implicit_solves");
+      const double analyses = test::summary_value(o.results_path, "fracture_implicit_analyses");
+      EXPECT_GE(analyses, 2.0);
+      EXPECT_LT(analyses, 0.5 * solves);
+    }
     const auto ap = test::output_field(o.results_path, n - 1, schema::kAperture);
     const idx c = m.inj_node[0];
     for (idx k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k) inlet[implicit] += ap[m.fnode_seg[k]] / 2;

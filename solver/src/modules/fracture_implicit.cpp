@@ -3,6 +3,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -10,6 +11,12 @@
 #include "kernels/fracture_flow.hpp"
 
 namespace hfdem {
+
+struct ImplicitFractureFlow::Factor {
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  std::vector<int> outer, inner;  // the pattern ldlt was analysed for
+  Eigen::Index n = -1;
+};
 
 ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus)
     : node_(m.fseg_node.begin(), m.fseg_node.end()),
@@ -98,9 +105,22 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
     if (n > 0) {
       Eigen::SparseMatrix<double> A(n, n);
       A.setFromTriplets(tr.begin(), tr.end());
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-      if (solver.info() != Eigen::Success) throw Error("fracture_flow (implicit): the system could not be factorized");
-      const Eigen::VectorXd x = solver.solve(rhs);
+      // The ordering and symbolic factorization are kept while the pattern is unchanged (most steps).
+      if (!factor_) factor_ = std::make_shared<Factor>();
+      Factor& f = *factor_;
+      const bool same = A.rows() == f.n &&
+                        std::equal(A.outerIndexPtr(), A.outerIndexPtr() + n + 1, f.outer.begin(), f.outer.end()) &&
+                        std::equal(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), f.inner.begin(), f.inner.end());
+      if (!same) {
+        f.ldlt.analyzePattern(A);
+        f.outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + n + 1);
+        f.inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+        f.n = A.rows();
+        ++analyses_;
+      }
+      f.ldlt.factorize(A);
+      if (f.ldlt.info() != Eigen::Success) throw Error("fracture_flow (implicit): the system could not be factorized");
+      const Eigen::VectorXd x = f.ldlt.solve(rhs);
       for (idx c = 0; c < nc; ++c)
         if (uid[c] >= 0) p[c] = x[uid[c]];
     }

@@ -3,6 +3,7 @@
 // next to the solid, and the explicit scheme's step 12 mu L^2 / (K a^2) collapses as apertures grow.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ class ImplicitFractureFlow {
            const std::vector<real>& pore_pressure = {}, std::vector<real>* ex = nullptr,
            const std::vector<real>& junction = {});
   long long solves() const { return solves_; }
+  /// Solves that had to redo the ordering (the pattern changed: unknowns or conductive segments).
+  long long analyses() const { return analyses_; }
 
  private:
   std::vector<idx> node_, face_pore_;  // 2 and 4 per segment
@@ -36,6 +39,9 @@ class ImplicitFractureFlow {
   std::vector<std::int8_t> cavitated_;
   real bulk_modulus_;
   long long solves_ = 0;
+  struct Factor;                    // the sparse LDL^T, kept with the pattern it was ordered for
+  std::shared_ptr<Factor> factor_;  // shared by copies: every solve refactorizes, so that is safe
+  long long analyses_ = 0;
 };
 
 /// The coupled fracture network advanced by one backward-Euler solve per mechanics step (the checks,
@@ -69,6 +75,7 @@ class FractureImplicitModule final : public FractureFlowModule<B> {
   void summary(std::map<std::string, double>& nums) const override {
     FractureFlowModule<B>::summary(nums);
     nums["fracture_implicit_solves"] = double(solver_.solves());
+    nums["fracture_implicit_analyses"] = double(solver_.analyses());
   }
   std::string describe() const override {
     return "fracture_flow: implicit (backward Euler), one solve per mechanics step";
