@@ -25,7 +25,7 @@ for sy in 2 4 6 8; do
   $B/hfdem-mesh cases/hf-nf-stress/scene.toml -o gpu.tmp/models/st$sy-h2.5.h5 --quiet "${h2[@]}" --set in_situ_stress.y=${sy}e6
 done
 (cd gpu.tmp && tar cf - models | xz -6 -T2 > models.tar.xz && rm -rf models)
-cp scripts/gpu/{run.sh,parity.sh,reduce.py} gpu.tmp/
+cp scripts/gpu/{run.sh,parity.sh,reduce.py} gpu.tmp/  # attach_model.py runs here, on what comes back
 git log -1 --format=%h > gpu.tmp/commit.txt
 rm -rf gpu && mv gpu.tmp gpu
 echo "gpu-bundle: gpu/ $(du -sh gpu | cut -f1) for commit $(cat gpu/commit.txt)"
