@@ -6,6 +6,8 @@ import argparse
 import csv
 import glob
 import os
+import shutil
+import subprocess
 import sys
 
 import h5py
@@ -15,6 +17,9 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 class Run:
@@ -135,6 +140,34 @@ def offsets(summaries, path):
     print("hf-nf figures: %s" % path)
 
 
+def paraview(results, pictures, bindir, frames=""):
+    """The ParaView pictures of one run (post/render_cracks.py under pvbatch): `pictures` maps a PNG path to
+    an output time; `frames` a folder for one frame per output. Returns False (with a line) without pvbatch
+    or xvfb-run."""
+    pvbatch, xvfb = shutil.which("pvbatch"), shutil.which("xvfb-run")
+    if not (pvbatch and xvfb):
+        print("hf-nf figures: %s not found: no ParaView pictures (scripts/install-deps.sh --render installs "
+              "xvfb; pvbatch comes with paraview)" % ("pvbatch" if not pvbatch else "xvfb-run"))
+        return False
+    vtk = results[: -len("-results.h5")] + "-vtk"
+    r = subprocess.run([os.path.join(bindir, "hfdem-post"), "vtk", results, "-o", vtk], capture_output=True, text=True)
+    if r.returncode:
+        sys.exit("hf-nf figures: hfdem-post vtk %s failed: %s" % (results, r.stderr.strip().splitlines()[-1:]))
+    script = os.path.join(ROOT, "post", "render_cracks.py")
+    jobs = [([] if not frames else ["--frames", frames], png, t) for png, t in pictures.items()]
+    for extra, png, t in jobs:
+        cmd = [xvfb, "-a", pvbatch, script, os.path.join(vtk, "results.pvd"), png, "--time", repr(t)] + extra
+        for attempt in range(2):  # pvbatch under Xvfb now and then aborts in GLX before rendering: retry once
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            if r.returncode == 0 and os.path.exists(png):
+                break
+        else:
+            sys.exit("hf-nf figures: pvbatch render_cracks.py failed for %s: %s" % (
+                png, " | ".join(r.stderr.strip().splitlines()[-2:])))
+        print("hf-nf figures: %s (ParaView)" % os.path.relpath(png))
+    return True
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--case", action="append", default=[], help="case folder (several with --overview)")
@@ -142,6 +175,9 @@ def main():
     ap.add_argument("--summary", action="append", default=[], help="an out/summary.csv (with --offsets)")
     ap.add_argument("--frames", action="store_true")
     ap.add_argument("--overview", default="", help="PNG: one panel per --case (the study's picture)")
+    ap.add_argument("--paraview", action="store_true",
+                    help="ParaView pictures too (post/render_cracks.py under pvbatch; with --frames, ParaView frames)")
+    ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin"), help="folder of hfdem-post")
     a = ap.parse_args()
     if a.offsets:
         offsets(a.summary, a.offsets)
@@ -159,6 +195,9 @@ def main():
     if a.frames:
         finest = min(runs, key=lambda r: float(r.rsplit("-h", 1)[1].split("-")[0]))
         r = Run(finest)
+        if a.paraview:
+            paraview(finest, {os.path.join(out, "frames-pv-last.png"): r.times[-1]}, a.bin, os.path.join(out, "frames-pv"))
+            return
         os.makedirs(os.path.join(out, "frames"), exist_ok=True)
         for i in range(len(r.keys)):
             r.draw(i, os.path.join(out, "frames", "frame-%04d.png" % i))
@@ -174,6 +213,12 @@ def main():
             r.draw(i, stem + "-contact.png")
         r.draw(len(r.keys) - 1, stem + "-end.png")
         print("hf-nf figures: %s-{contact,end}.png" % os.path.basename(stem))
+        if a.paraview:
+            pics = {stem + "-pv-end.png": r.times[-1]}
+            if contact:
+                pics[stem + "-pv-contact.png"] = r.times[i]
+            if not paraview(path, pics, a.bin):
+                a.paraview = False
 
 
 if __name__ == "__main__":

@@ -4,9 +4,11 @@
 #   make full          both meshes (h and h/2: FULL_SIZES, h of the scene's last [[mesh.refine]] box),
 #                      on the GPU (BACKEND=cpu to run it here)
 #   make control       scene.toml without its natural fractures: the crack must run straight along x
-#   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib) and
-#                      out/offsets.png (offset against sigma_x - sigma_y from out/summary.csv)
-#   make movie         out/frames/*.png, one per output of the finest run, for an animation
+#   make figures       out/*.png of the last check or full run (damage, aperture, pressure; matplotlib, and
+#                      out/*-pv-{contact,end}.png with ParaView: post/render_cracks.py under pvbatch, where
+#                      pvbatch and xvfb-run are found) and out/offsets.png (offset against sigma_x - sigma_y)
+#   make movie         out/frames/*.png (matplotlib) and out/frames-pv/*.png (ParaView), one per output of
+#                      the finest run, for an animation
 #   make clean
 # BIN=DIR runs the tools from DIR (default ROOT/build/bin); THREADS=N sets the solver's threads.
 HERE := $(CURDIR)
@@ -39,11 +41,12 @@ control: build
 	$(RUN) --sizes $(CHECK_SIZES) --backend cpu --control
 
 figures: build
-	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE)
+	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE) --paraview --bin "$(BIN)"
 	$(PY) $(ROOT)/cases/hfnf/figures.py --offsets $(HERE)/out/offsets.png --summary $(HERE)/out/summary.csv
 
 movie: build
 	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE) --frames
+	$(PY) $(ROOT)/cases/hfnf/figures.py --case $(HERE) --frames --paraview --bin "$(BIN)"
 
 clean:
 	rm -rf $(HERE)/out

@@ -23,3 +23,9 @@ add_test(NAME xdmf_paraview COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}
          --bin ${HFDEM_BIN_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/xdmf-paraview)
 set_tests_properties(xdmf_companion xdmf_paraview PROPERTIES LABELS smoke SKIP_RETURN_CODE 77
                      ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+
+# post/render_cracks.py under pvbatch on a small growth run: the picture's three panels, the frames, a
+# missing series (skipped without pvbatch or xvfb-run, as in CI).
+add_test(NAME render_cracks COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_render.py
+         --bin ${HFDEM_BIN_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/render)
+set_tests_properties(render_cracks PROPERTIES LABELS smoke SKIP_RETURN_CODE 77 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
