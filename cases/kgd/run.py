@@ -115,7 +115,29 @@ def solve_and_check(a, name, out, scene_path, ref, size, log):
                       r[col] / aperture(t) - 1, r["injection_pressure"], t >= a.after - 1e-9))
     if not any(row[8] for row in table):
         sys.exit("%s: no output at or after t = %g s to check" % (name, a.after))
-    return table, wall, steps, triangles, col
+    return table, wall, steps, triangles, col, results
+
+
+def off_axis(results):
+    """Growth without a path: the largest |y| of a broken rock joint's midpoint (the crack's distance from
+    the axis y = 0 the M-vertex assumes) and the number of broken rock joints, at the last output."""
+    import h5py
+    import numpy as np
+    with h5py.File(results, "r") as f:
+        m = f["model"]
+        y = m["vertices/y"][:]
+        tv = m["triangles/vertex"][:].reshape(-1, 3)
+        jt, je = m["joints/triangle"][:].reshape(-1, 2), m["joints/edge"][:].reshape(-1, 2)
+        ya, yb = y[tv[jt[:, 0], je[:, 0]]], y[tv[jt[:, 0], (je[:, 0] + 1) % 3]]
+        last = f["series"][sorted(f["series"].keys())[-1]]
+        broken = (last["damage"][:] >= 1) & (m["joints/kind"][:] != 1)  # not on a [[fracture]]
+        return (float(np.abs(0.5 * (ya + yb))[broken].max()) if broken.any() else 0.0), int(broken.sum())
+
+
+def refine_size(scene):
+    """The smallest [[mesh.refine]] size of the scene (the elements along the expected crack), or None."""
+    sizes = re.findall(r"^\[\[mesh\.refine\]\]\s*\nbox\s*=.*\nsize\s*=\s*([-+0-9.eE]+)", scene, re.M)
+    return min(float(v) for v in sizes) if sizes else None
 
 
 def main():
@@ -139,14 +161,21 @@ def main():
     out = os.path.abspath(a.out) if a.out else os.path.join(a.case, "out")
     os.makedirs(out, exist_ok=True)
     scene_path = os.path.join(a.case, a.scene)
-    ref = Reference(open(scene_path).read())
+    scene_text = open(scene_path).read()
+    ref = Reference(scene_text)
+    # Without a declared path the crack must also stay on the axis: within 2h of y = 0 (h: the refine box's size)
+    pathless = "[[fracture_path]]" not in scene_text
+    h_axis = refine_size(scene_text) if pathless else None
+    if pathless and h_axis is None:
+        sys.exit("%s: %s has no [[fracture_path]] and no [[mesh.refine]] box: no element size for the axis check"
+                 % (name, a.scene))
     log = open(os.path.join(out, "log.txt"), "w")
     sizes = [float(x) for x in a.sizes.split(",")] if a.sizes else [0.0]
     vertex = "M-vertex" if a.regime == "M" else "K-vertex"
     print("%s: %s, dimensionless toughness K = %.3g" % (name, vertex, ref.k))
     failed, summary = [], []
     for size in sizes:
-        table, wall, steps, triangles, col = solve_and_check(a, name, out, scene_path, ref, size, log)
+        table, wall, steps, triangles, col, results = solve_and_check(a, name, out, scene_path, ref, size, log)
         label = "path elements %g m" % size if size else "the scene's mesh"
         if a.results:
             print("%s: %s, %s triangles, results from %s" % (name, label, triangles, a.results))
@@ -158,6 +187,12 @@ def main():
         worst_l = max(abs(r[3]) for r in table if r[8])
         worst_w = max(abs(r[6]) for r in table if r[8])
         summary.append((size, triangles, steps, wall, worst_l, worst_w))
+        if pathless:
+            dev, nbroken = off_axis(results)
+            print("%s: %s: %d rock joints broken, the farthest %.4g m from the axis (2h = %.4g m)"
+                  % (name, label, nbroken, dev, 2 * h_axis))
+            if not dev <= 2 * h_axis:
+                failed.append("%s: the crack strays %.4g m from the axis, more than 2h = %.4g m" % (label, dev, 2 * h_axis))
         if not (worst_l <= TOL_LENGTH and worst_w <= TOL_APERTURE):
             failed.append("%s: half-length within %.1f%%, %s within %.1f%%" % (label, 100 * worst_l, col, 100 * worst_w))
         else:
