@@ -123,10 +123,15 @@ def main():
     ap.add_argument("--backend", default="cpu")
     ap.add_argument("--control", action="store_true",
                     help="the scene without its natural fractures: the crack must grow straight along x")
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
+    ap.add_argument("--out", default="", help="output folder (default: the case's out/)")
+    ap.add_argument("--metrics", default="",
+                    help="with --control: write its error (the crack's largest distance from the axis) and times "
+                         "as JSON here (make accuracy)")
     a = ap.parse_args()
     case = os.path.abspath(a.case)
     name = os.path.basename(case)
-    out = os.path.join(case, "out")
+    out = os.path.abspath(a.out) if a.out else os.path.join(case, "out")
     os.makedirs(out, exist_ok=True)
     scene_path = os.path.join(case, a.scene)
     text = open(scene_path).read()
@@ -151,7 +156,7 @@ def main():
             stem = "%s-sy%g-h%g" % (os.path.splitext(a.scene)[0], sy / 1e6, h)
             model, results = os.path.join(out, stem + "-model.h5"), os.path.join(out, stem + "-results.h5")
             sets = ["--set", "mesh.refine[0].size=%r" % (2 * h), "--set", "mesh.refine[1].size=%r" % h,
-                    "--set", "in_situ_stress.y=%r" % sy]
+                    "--set", "in_situ_stress.y=%r" % sy] + [x for kv in a.set for x in ("--set", kv)]
             tm, _ = run([os.path.join(a.bin, "hfdem-mesh"), scene_path, "-o", model, "--quiet"] + sets, log, name)
             cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--backend", a.backend, "--no-progress"]
             if a.threads:
@@ -185,11 +190,14 @@ def control(a, name, out, text, h, reach=0.3, max_angle=5.0, end=0.12):
     os.replace(scene + ".tmp", scene)
     log = open(os.path.join(out, "control.log"), "w")
     model, results = os.path.join(out, "control-model.h5"), os.path.join(out, "control-results.h5")
-    run([os.path.join(a.bin, "hfdem-mesh"), scene, "-o", model, "--quiet", "--set", "mesh.refine[0].size=%r" % (2 * h),
-         "--set", "mesh.refine[1].size=%r" % h, "--set", "time.end=%r" % end], log, name)
+    tm, _ = run([os.path.join(a.bin, "hfdem-mesh"), scene, "-o", model, "--quiet", "--set",
+                 "mesh.refine[0].size=%r" % (2 * h), "--set", "mesh.refine[1].size=%r" % h, "--set", "time.end=%r" % end]
+                + [x for kv in a.set for x in ("--set", kv)], log, name)
     cmd = [os.path.join(a.bin, "hfdem-solve"), model, "-o", results, "--backend", a.backend, "--no-progress"]
     ts, _ = run(cmd + (["--threads", a.threads] if a.threads else []), log, name)
+    t0 = time.time()
     dev, wings = straightness(results, reach)
+    tp = time.time() - t0
     with open(os.path.join(out, "control.csv.tmp"), "w") as f:
         f.write("h,max_distance_from_axis,wing,reach,angle_deg,solve_s\n")
         for side, ext, ang in wings:
@@ -197,14 +205,25 @@ def control(a, name, out, text, h, reach=0.3, max_angle=5.0, end=0.12):
     os.replace(os.path.join(out, "control.csv.tmp"), os.path.join(out, "control.csv"))
     print("%s control (no natural fractures), h %g: max |y| %.4f m (2h = %.4f); wings to %s; angles %s deg (solve %.0f s)" % (
         name, h, dev, 2 * h, ", ".join("%.3f" % e for _, e, _ in wings), ", ".join("%.2f" % g for _, _, g in wings), ts))
+    failure = 0
     if any(abs(e) < reach for _, e, _ in wings):
-        return "%s: control FAILED: a wing stops short of %g m (%s)" % (name, reach, ", ".join("%.3f" % e for _, e, _ in wings))
-    if not dev <= 2 * h:
-        return "%s: control FAILED: the crack strays %.4f m from the axis, more than 2h = %.4f m" % (name, dev, 2 * h)
-    if not all(g <= max_angle for _, _, g in wings):
-        return "%s: control FAILED: a wing turns %.2f deg from x (more than %g)" % (name, max(g for _, _, g in wings), max_angle)
-    print("%s: control passed" % name)
-    return 0
+        failure = "%s: control FAILED: a wing stops short of %g m (%s)" % (name, reach, ", ".join("%.3f" % e for _, e, _ in wings))
+    elif not dev <= 2 * h:
+        failure = "%s: control FAILED: the crack strays %.4f m from the axis, more than 2h = %.4f m" % (name, dev, 2 * h)
+    elif not all(g <= max_angle for _, _, g in wings):
+        failure = "%s: control FAILED: a wing turns %.2f deg from x (more than %g)" % (name, max(g for _, _, g in wings), max_angle)
+    if a.metrics:
+        import json
+        m = {"error": dev, "error_kind": "the crack's largest distance from the x axis [m] within %g m of the "
+             "injection, without the natural fractures, at t = %g s" % (reach, end),
+             "wall_s": tm + ts + tp, "solve_s": ts, "passed": not failure,
+             "angles_deg": [g for _, _, g in wings], "wings_m": [e for _, e, _ in wings]}
+        with open(a.metrics + ".tmp", "w") as f:
+            json.dump(m, f)
+        os.replace(a.metrics + ".tmp", a.metrics)
+    if not failure:
+        print("%s: control passed" % name)
+    return failure
 
 
 def check(name, expect, rows, sizes, stresses):
