@@ -455,8 +455,10 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     s.mesh_size = t.positive("size", 0);
     s.fracture_size = t.positive("fracture_size", s.mesh_size);
     s.max_triangles = t.positive("max_triangles", s.max_triangles);
-    const std::string alg = t.string("algorithm", "frontal-delaunay");
-    if (alg == "frontal-delaunay") s.mesh_algorithm = 6;
+    // The default follows mechanics.growth, read below: MeshAdapt for cracks grown anywhere (0 until then)
+    const std::string alg = t.string("algorithm", "");
+    if (alg.empty()) s.mesh_algorithm = 0;
+    else if (alg == "frontal-delaunay") s.mesh_algorithm = 6;
     else if (alg == "delaunay") s.mesh_algorithm = 5;
     else if (alg == "meshadapt") s.mesh_algorithm = 1;
     else t.fail("algorithm", "expected \"frontal-delaunay\", \"delaunay\" or \"meshadapt\" (got \"" + alg + "\")");
@@ -558,6 +560,9 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     if (s.growth_anywhere && !(p.physics.fracture_flow && p.physics.fracturing))
       t.fail("growth", "\"anywhere\" is fluid-driven growth: it needs physics.fracture_flow and physics.fracturing");
     s.growth_aperture = t.positive("growth_aperture", s.growth_aperture);
+    // mesh.algorithm's default: the Frontal-Delaunay rows steer a crack grown anywhere 4 deg off sigma_H and
+    // 4.3h off its line, MeshAdapt keeps it within 1.2h (cases/hfnf/README.md, docs/accuracy.md hf-nf-90)
+    if (s.mesh_algorithm == 0) s.mesh_algorithm = s.growth_anywhere ? 1 : 6;
     if (t.has("growth_aperture") && !s.growth_anywhere) t.fail("growth_aperture", "is for growth = \"anywhere\"");
     t.finish();
     if (root.has("mechanics") && !p.physics.mechanics) root.fail("mechanics", "needs physics.mechanics = true");

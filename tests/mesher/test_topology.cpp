@@ -435,6 +435,23 @@ TEST(TopologyGeometry, MeshAlgorithmAndJitterAreChecked) {
   std::string del = box_scene("", 0.1);
   del.insert(del.find("size = "), "algorithm = \"delaunay\"\n");
   EXPECT_EQ(build(del).scene.mesh_algorithm, 5);
+  EXPECT_EQ(build(box_scene("", 0.1)).scene.mesh_algorithm, 6);  // the default: Frontal-Delaunay
+}
+
+TEST(TopologyGeometry, GrowthAnywhereMeshesWithMeshAdaptUnlessTheSceneSaysOtherwise) {
+  const std::string grow =
+      "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.25\n[physics]\nfracture_flow = true\n"
+      "mechanics = true\nfracturing = true\n[mechanics]\ngrowth = \"anywhere\"\n" + fracture_toml({0.5, 1.0, 1.5, 1.0}) +
+      "[[injection]]\nat = [1.0, 1.5]\nrate = 1e-4\n";
+  std::string adapt = grow, frontal = grow;
+  adapt.insert(adapt.find("size = "), "algorithm = \"meshadapt\"\n");
+  frontal.insert(frontal.find("size = "), "algorithm = \"frontal-delaunay\"\n");
+  const Built d = build(grow), a = build(adapt), f = build(frontal);
+  EXPECT_EQ(d.scene.mesh_algorithm, 1);
+  EXPECT_EQ(f.scene.mesh_algorithm, 6);
+  EXPECT_EQ(d.mesh.tri, a.mesh.tri);  // the default is MeshAdapt's very mesh
+  EXPECT_EQ(d.mesh.x, a.mesh.x);
+  EXPECT_NE(d.mesh.x, f.mesh.x);      // and not Frontal-Delaunay's
 }
 
 TEST(TopologyGeometry, GrowthAnywhereMakesEveryRockJointAGrowthSegmentWithTheRocksStrength) {
