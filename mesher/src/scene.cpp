@@ -552,6 +552,14 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
       if (t.has("intact_penalty")) t.fail("intact_penalty", "is for intact_joints = \"implicit\"");
       p.intact_penalty = 0;
     }
+    const std::string wall = t.string("fluid_wall", "explicit");
+    if (wall != "explicit" && wall != "implicit")
+      t.fail("fluid_wall", "expected \"explicit\" or \"implicit\" (got \"" + wall + "\")");
+    p.fluid_wall_implicit = wall == "implicit";
+    if (p.fluid_wall_implicit && !p.physics.fracture_flow)
+      t.fail("fluid_wall", "\"implicit\" is for fracture_flow coupled to mechanics");
+    if (p.fluid_wall_implicit && p.intact_penalty == 0)
+      t.fail("fluid_wall", "\"implicit\" needs intact_joints = \"implicit\" (it moves the vertex solve's fans)");
     p.physics.contact = t.boolean("contact", true);
     const std::string growth = t.string("growth", "paths");
     if (growth != "paths" && growth != "anywhere")

@@ -37,6 +37,7 @@ struct Params {
   double steady_tolerance = 1e-6;  // largest |dp/dt| / pressure scale [1/s]
   double dt_safety = 0.9;          // fraction of each module's critical step
   bool fracture_implicit = false;  // [time] fracture_flow = "implicit": backward Euler (coupled runs)
+  bool fluid_wall_implicit = false;  // mechanics.fluid_wall = "implicit": wall pressure at the step's end volume
   // Mechanics (docs/scene.md [mechanics], [in_situ_stress]).
   double damping = -1;             // viscous damping mu of eq 21 [Pa s]; -1: half of critical (docs/numerics.md)
   double mass_scaling = 1;         // inertia of the rock x this (not its weight): a speed knob, reported

@@ -83,6 +83,7 @@ void for_each_switch(P& p, F f) {
   f("steady", p.steady);
   f("fracture_implicit", p.fracture_implicit);
   f("quasi_static", p.quasi_static);
+  f("fluid_wall_implicit", p.fluid_wall_implicit);
 }
 
 void write_params(hid_t g, const Params& p) {
@@ -101,7 +102,7 @@ void write_params(hid_t g, const Params& p) {
 /// Parameters added after schema 3's first models: a model without them keeps the default (their
 /// mass_damping is always set, so quasi_static does not change them).
 bool added_later(const char* k) {
-  for (const char* n : {"quasi_static", "max_outputs", "mass_scaling", "intact_penalty"})
+  for (const char* n : {"quasi_static", "max_outputs", "mass_scaling", "intact_penalty", "fluid_wall_implicit"})
     if (std::string(k) == n) return true;
   return false;
 }

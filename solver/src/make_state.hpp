@@ -57,6 +57,12 @@ void link_fractures(const Model& m, const MechanicsSetup& ms, const FractureSetu
     fr.exchange0 = Array<real, B>("fracture_flow", fs.exchange);
     fr.ex_step = Array<real, B>("fracture_flow", 4 * ns);
   }
+  if (m.params.fluid_wall_implicit) {
+    std::vector<std::int8_t> end0(ns);
+    for (idx g = 0; g < ns; ++g) end0[g] = end_node[2 * m.fseg_joint[g]] == m.fseg_node[2 * g] ? 0 : 1;
+    fr.end0 = Array<std::int8_t, B>("fracture_flow", end0);
+    fr.open_end = Array<real, B>("fracture_flow", 2 * ns);
+  }
   s.mech->j_end_fnode = Array<idx, B>("mechanics", end_node);
   s.mech->j_segment = Array<idx, B>("mechanics", segment);
 }

@@ -151,18 +151,26 @@ void set_vertex_groups(const Model& m, MechanicsSetup& s) {
     s.j_implicit[j] = small;
     s.fan_fallback += !small;
   }
-  // Vertices with an implicit end, in vertex order; their corners in slot order.
-  std::vector<std::vector<idx>> ends(nv);
-  for (idx j = 0; j < nj; ++j)
-    if (s.j_implicit[j])
-      for (int e = 0; e < 2; ++e) ends[m.tri_vertex[s.j_corner[4 * j + e]]].push_back(2 * j + e);
+  // Vertices with an implicit end, in vertex order; their corners in slot order. With the implicit fluid
+  // walls (mechanics.fluid_wall) also the other ends that can hold fluid: fractures, explicit paths.
+  const bool wet = m.params.fluid_wall_implicit && m.params.physics.fracture_flow;
+  std::vector<std::vector<idx>> ends(nv), fends(nv);
+  for (idx j = 0; j < nj; ++j) {
+    const bool can_wet = wet && static_cast<JointKind>(m.joint_kind[j]) != JointKind::Intact;
+    for (int e = 0; e < 2; ++e) {
+      const idx v = m.tri_vertex[s.j_corner[4 * j + e]];
+      if (s.j_implicit[j]) ends[v].push_back(2 * j + e);
+      else if (can_wet) fends[v].push_back(2 * j + e);
+    }
+  }
   std::vector<std::vector<idx>> corners(nv);
   for (idx c = 0; c < nc; ++c)
-    if (!ends[m.tri_vertex[c]].empty()) corners[m.tri_vertex[c]].push_back(c);
+    if (!ends[m.tri_vertex[c]].empty() || !fends[m.tri_vertex[c]].empty()) corners[m.tri_vertex[c]].push_back(c);
   s.v_corner_begin = {0};
   s.v_end_begin = {0};
+  s.v_fend_begin = {0};
   for (idx v = 0; v < nv; ++v) {
-    if (ends[v].empty()) continue;
+    if (ends[v].empty() && fends[v].empty()) continue;
     const auto& cs = corners[v];
     auto local = [&](idx c) {
       const auto at = std::find(cs.begin(), cs.end(), c);
@@ -177,9 +185,16 @@ void set_vertex_groups(const Model& m, MechanicsSetup& s) {
       s.v_end_local.push_back(local(s.j_corner[4 * j + e]));
       s.v_end_local.push_back(local(s.j_corner[4 * j + 3 - e]));
     }
+    for (idx code : fends[v]) {
+      const idx j = code / 2, e = code % 2;
+      s.v_fend.push_back(code);
+      s.v_fend_local.push_back(local(s.j_corner[4 * j + e]));
+      s.v_fend_local.push_back(local(s.j_corner[4 * j + 3 - e]));
+    }
     s.v_corner.insert(s.v_corner.end(), cs.begin(), cs.end());
     s.v_corner_begin.push_back(static_cast<idx>(s.v_corner.size()));
     s.v_end_begin.push_back(static_cast<idx>(s.v_end.size()));
+    s.v_fend_begin.push_back(static_cast<idx>(s.v_fend.size()));
   }
 }
 

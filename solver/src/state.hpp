@@ -106,6 +106,8 @@ struct FractureFlowState {
   Array<real, B> aperture0, permeability, aperture, fluid;  // fluid: volume held per node [m^2]
   Array<real, B> exchange0, ex_step;  // with pore flow: set-up exchange; the step's mean exchange fluxes
   Array<std::int8_t, B> conductive, dormant;
+  Array<std::int8_t, B> end0;  // mechanics.fluid_wall: joint end at each segment's node 0
+  Array<real, B> open_end;     // mechanics.fluid_wall: 2 per segment, the opening at each node
   // Junctions under the intersection rule: branch nodes, their segments and fractures, and conductances.
   Array<idx, B> j_begin, j_node, j_seg, j_fracture;
   Array<real, B> j_conductance;
@@ -113,7 +115,7 @@ struct FractureFlowState {
   coupling::FractureLink link(Span<const real> damage) const {
     return {link_corner.cspan(), aperture0.cspan(), permeability.cspan(), conductive.cspan(),
             link_joint.cspan(),  dormant.cspan(),   damage,              viscosity,
-            exchange0.cspan()};
+            exchange0.cspan(),   end0.cspan()};
   }
   real viscosity = 1e-3;
 
@@ -185,6 +187,8 @@ struct MechanicsSetup {
   std::vector<std::int8_t> j_implicit;
   std::vector<idx> v_corner_begin, v_corner, v_end_begin, v_end;
   std::vector<std::int8_t> v_end_local;
+  std::vector<idx> v_fend_begin, v_fend;  // mechanics.fluid_wall: per vertex the ends not in v_end that hold fluid
+  std::vector<std::int8_t> v_fend_local;
   idx fan_fallback = 0;            // joints left explicit: a vertex of theirs has more than kMaxFan corners
   mechanics::Material material;
   joints::Loading loading;
@@ -227,6 +231,9 @@ struct MechanicsState {
   Array<std::int8_t, B> j_implicit, v_end_local;
   Array<real, B> j_shift, j_spring;
   Array<idx, B> v_corner_begin, v_corner, v_end_begin, v_end;
+  Array<idx, B> v_fend_begin, v_fend;  // mechanics.fluid_wall = "implicit" (kernels/fluid_wall.hpp)
+  Array<real, B> wall_work;            // mechanics.fluid_wall: per vertex, the fluid work of the fans' moves
+  Array<std::int8_t, B> v_fend_local;
   // Energy balance: the step's works summed per triangle (dissipated; pore work and last pressure when
   // coupled), boundary row, joint (4: fluid work, viscous dissipation, last wall force per end) and contact
   // pair until reduced; initial y for gravity's work.
@@ -281,6 +288,11 @@ struct MechanicsState {
       v_end_begin = Array<idx, B>("mechanics", s.v_end_begin);
       v_end = Array<idx, B>("mechanics", s.v_end);
       v_end_local = Array<std::int8_t, B>("mechanics", s.v_end_local);
+      if (!s.v_fend_begin.empty()) {
+        v_fend_begin = Array<idx, B>("mechanics", s.v_fend_begin);
+        v_fend = Array<idx, B>("mechanics", s.v_fend);
+        v_fend_local = Array<std::int8_t, B>("mechanics", s.v_fend_local);
+      }
     }
     if (!s.adaptive_damping) return;
     x_ref = Array<real, B>("mechanics", s.x0);

@@ -381,6 +381,13 @@ TEST(SceneMechanics, StressDependentPermeabilityNeedsPoreFlowMechanicsAndItsModu
   EXPECT_EQ(parse_scene(mech(), kFile).params.permeability_beta, 0.0);
 }
 
+TEST(SceneMechanics, FluidWallIsCheckedAndNeedsFractureFlowAndTheImplicitIntactJoints) {
+  EXPECT_THAT(error_of(mech("[mechanics]\nfluid_wall = \"stiff\"\n")), HasSubstr("mechanics.fluid_wall: expected"));
+  EXPECT_THAT(error_of(mech("[mechanics]\nfluid_wall = \"implicit\"\n")),
+              HasSubstr("mechanics.fluid_wall: \"implicit\" is for fracture_flow"));
+  EXPECT_FALSE(parse_scene(mech(), kFile).params.fluid_wall_implicit);
+}
+
 TEST(SceneMechanics, GrowthAnywhereNeedsFluidDrivenGrowthAndRefineBoxesAreChecked) {
   EXPECT_THAT(error_of(mech("[mechanics]\ngrowth = \"anywhere\"\n")),
               HasSubstr("mechanics.growth: \"anywhere\" is fluid-driven growth"));

@@ -583,3 +583,55 @@ TEST(Coupling, GrowthAnywhereFromAStarterFractureLeavesTheRockAroundTheInjection
   EXPECT_GT(left, 0);
   EXPECT_GT(right, 0);
 }
+
+namespace {
+/// A closed crack of 1 um residual aperture, water-filled, fed at 1e-6 m^2/s under 5 MPa (the stability
+/// suite's water-filled crack, 0.004 s), one output every 10 steps; `walls`: mechanics.fluid_wall.
+std::string closed_crack_scene(const std::string& walls) {
+  return "[domain]\nrectangle = [-6.0, -6.0, 6.0, 6.0]\n[mesh]\nsize = 1.0\nfracture_size = 0.1\n"
+         "[physics]\nfracture_flow = true\nmechanics = true\nfracturing = true\n"
+         "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-3\nbulk_modulus = 2.2e9\n"
+         "[rock]\ndensity = 2700.0\nyoung_modulus = 17.0e9\npoisson_ratio = 0.2\ntensile_strength = 5.0e6\n"
+         "cohesion = 2.0e7\nfracture_energy_I = 1000.0\nfracture_energy_II = 1.0e4\n"
+         "[in_situ_stress]\nx = 5e6\ny = 5e6\n[mechanics]\nfluid_wall = \"" + walls + "\"\n"
+         "[[fracture_path]]\nfrom = [-2.0, 0.0]\nto = [2.0, 0.0]\ntensile_strength = 0.5e6\nfracture_energy_I = 1.0\n"
+         "aperture = 1e-6\n[[injection]]\nat = [0.0, 0.0]\nrate = 1e-6\n"
+         "[[boundary]]\nside = \"left\"\nfix_x = true\n[[boundary]]\nside = \"right\"\nfix_x = true\n"
+         "[[boundary]]\nside = \"top\"\nfix_y = true\n[[boundary]]\nside = \"bottom\"\nfix_y = true\n"
+         "[time]\nfracture_flow = \"implicit\"\nend = 0.004\noutput_interval = 2.571e-5\n";
+}
+}  // namespace
+
+TEST(Coupling, ImplicitFluidWallsFillAClosedCrackWithoutRinging) {
+  // Explicit, the closed walls ring against the fluid's spring: the inlet reads 0 (cavitated) most steps
+  // and ~87 MPa in others (docs/robustness.md). With mechanics.fluid_wall = "implicit" it must rise
+  // smoothly as the crack fills: from the 10th output on, positive, never falling by more than 1 %, and
+  // no node above 10 times the inlet. The last output is left out: the run's shortened last step moves
+  // the walls less, and the pressure, which here holds the walls to the fluid's volume, drops 8 % there.
+  for (const char* walls : {"implicit", "explicit"}) {
+    const Model m = test::model_from_scene(closed_crack_scene(walls));
+    const std::string dir = test::temp_dir();
+    const RunOptions o = test::written_model(m, dir);
+    run_cpu(m, o);
+    const long long n = test::output_count(o.results_path);
+    ASSERT_GT(n, 100);
+    const idx inj = m.inj_node[0];
+    int zero = 0, falls = 0;
+    double prev = 0, worst = 0;
+    for (long long i = 10; i < n - 1; ++i) {
+      const auto p = test::output_field(o.results_path, i, schema::kFracturePressure);
+      zero += p[inj] <= 0;
+      falls += p[inj] < 0.99 * prev;
+      prev = p[inj];
+      for (double v : p) worst = std::max(worst, p[inj] > 0 ? v / p[inj] : 0.0);
+    }
+    std::printf("fluid walls %s: inlet %.4g MPa at the end; %d of %lld outputs at 0, %d falls; largest node %.3g x "
+                "the inlet; energy balance %.3g %%\n", walls, prev / 1e6, zero, n - 11, falls, worst,
+                100 * test::summary_value(o.results_path, "energy_balance_error"));
+    if (std::string(walls) == "implicit") {
+      EXPECT_EQ(zero, 0);
+      EXPECT_EQ(falls, 0);
+      EXPECT_LT(worst, 10.0);
+    }
+  }
+}

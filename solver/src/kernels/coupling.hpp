@@ -82,13 +82,19 @@ struct FractureLink {
   Span<const real> damage;            // per joint
   real viscosity = 1e-3;
   Span<const real> exchange0;         // with pore flow: the segments' exchange h L / 2, else empty
+  Span<const std::int8_t> end0;       // mechanics.fluid_wall: the joint end at each segment's node 0, else empty
 };
+
+/// mechanics.fluid_wall = "implicit": the room's aperture at one end, a0 + w open, a0 exp(w / a0) closed past
+/// the loaded state (the room keeps responding to closure; docs/robustness.md), and its slope.
+HFDEM_HD inline real room_aperture(real a0, real w) { return w >= 0 ? a0 + w : a0 * exp(w / a0); }
+HFDEM_HD inline real room_slope(real a0, real w) { return w >= 0 ? 1.0 : exp(w / a0); }
 
 /// Hydraulic aperture of every segment from the normal opening of its joint (mean of the two ends),
 /// a = a_0 + max(0, opening), and its transmissivity a^3/(12 mu) or k_f a / mu (eq 2).
 template <class B>
 void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> y, Span<real> aperture,
-                       Span<real> transmissivity, Span<real> exchange = {}) {
+                       Span<real> transmissivity, Span<real> exchange = {}, Span<real> open_end = {}) {
   const bool with_ex = fl.exchange0.size > 0;
   forall(B{}, aperture.size, HFDEM_LAMBDA(idx g) {
     const idx a0 = fl.corner[4 * g], a1 = fl.corner[4 * g + 1], b0 = fl.corner[4 * g + 2], b1 = fl.corner[4 * g + 3];
@@ -96,7 +102,12 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
     const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
     const real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
     const real nx = (ey1 - ey0) / len, ny = -(ex1 - ex0) / len;
-    const real open = 0.5 * ((x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny + (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny);
+    const real w0 = (x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny, w1 = (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny;
+    const real open = 0.5 * (w0 + w1);
+    if (open_end.size > 0) {  // per segment node: the opening of the joint end there
+      open_end[2 * g] = fl.end0[g] == 0 ? w0 : w1;
+      open_end[2 * g + 1] = fl.end0[g] == 0 ? w1 : w0;
+    }
     if (fl.dormant[g] && fl.damage[fl.joint[g]] < 1) {  // growth: joins the network (eq 19) once broken
       aperture[g] = 0;
       transmissivity[g] = 0;
@@ -108,6 +119,24 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
     aperture[g] = a;
     if (fl.conductive[g])
       transmissivity[g] = fl.permeability[g] > 0 ? fl.permeability[g] * a / fl.viscosity : a * a * a / (12 * fl.viscosity);
+  });
+}
+
+/// mechanics.fluid_wall = "implicit": each node's room from the openings at its own vertex,
+/// sum L / 2 room_aperture(a0, w at the node), over its active (a > 0) conductive segments.
+template <class B>
+void fracture_volume_nodal(B, Span<const idx> seg_begin, Span<const idx> seg, Span<const idx> node,
+                           Span<const real> length, Span<const real> aperture, Span<const real> aperture0,
+                           Span<const std::int8_t> conductive, Span<const real> open_end, Span<real> volume) {
+  forall(B{}, volume.size, HFDEM_LAMBDA(idx c) {
+    real v = 0;
+    for (idx k = seg_begin[c]; k < seg_begin[c + 1]; ++k) {
+      const idx g = seg[k];
+      if (!conductive[g] || !(aperture[g] > 0)) continue;
+      const real w = open_end[2 * g + (node[2 * g] == c ? 0 : 1)];
+      v += 0.5 * length[g] * room_aperture(aperture0[g], w);
+    }
+    volume[c] = v;
   });
 }
 

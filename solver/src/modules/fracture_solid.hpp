@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "kernels/coupling.hpp"
+#include "kernels/fluid_wall.hpp"
 #include "kernels/fracture_flow.hpp"
 #include "make_state.hpp"
 #include "modules/mechanics.hpp"
@@ -18,9 +19,14 @@ namespace hfdem {
 template <class B>
 void fracture_room(B b, FractureFlowState<B>& fr, MechanicsState<B>& me) {
   coupling::fracture_aperture(b, fr.link(me.j_damage.cspan()), me.x.cspan(), me.y.cspan(), fr.aperture.span(),
-                              fr.transmissivity.span(), fr.exchange.span());
-  coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
-                            fr.conductive.cspan(), fr.volume.span());
+                              fr.transmissivity.span(), fr.exchange.span(), fr.open_end.span());
+  if (fr.open_end.size() > 0)  // mechanics.fluid_wall = "implicit": each node's room from its own vertex
+    coupling::fracture_volume_nodal(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.node.cspan(), fr.length.cspan(),
+                                    fr.aperture.cspan(), fr.aperture0.cspan(), fr.conductive.cspan(),
+                                    fr.open_end.cspan(), fr.volume.span());
+  else
+    coupling::fracture_volume(b, fr.seg_begin.cspan(), fr.seg.cspan(), fr.length.cspan(), fr.aperture.cspan(),
+                              fr.conductive.cspan(), fr.volume.span());
 }
 
 template <class B>
@@ -30,6 +36,13 @@ class FractureSolidCoupling final : public Module<B> {
       : b_(b), m_(m), fr_(*st.fracture), me_(*st.mech) {
     mech.take_fluid_load({me_.j_end_fnode.cspan(), fr_.pressure.cspan(), me_.j_segment.cspan(),
                           fr_.aperture.cspan()});  // eq 23-24
+    if (m.params.fluid_wall_implicit) {
+      dp_ = Array<real, B>("fracture_solid", static_cast<idx>(m.n_fnodes()));
+      fan_mass_ = Array<real, B>("fracture_solid", me_.x.size());
+      fan_root_ = Array<idx, B>("fracture_solid", me_.x.size());
+      me_.wall_work = Array<real, B>("mechanics", me_.vertices().count);
+      mech.take_wall_correction([this](real h) { correct_walls(h); });
+    }
   }
   const char* name() const override { return "fracture_solid"; }
 
@@ -57,11 +70,29 @@ class FractureSolidCoupling final : public Module<B> {
   }
 
  private:
+  /// mechanics.fluid_wall = "implicit" (kernels/fluid_wall.hpp): fans, each node's consistent pressure,
+  /// the fans' move.
+  void correct_walls(real h) {
+    const fluid_wall::WallVertexView wv{me_.vertices(), me_.v_fend_begin.cspan(), me_.v_fend.cspan(),
+                                        me_.v_fend_local.cspan()};
+    fluid_wall::fans(b_, wv, me_.j_spring.cspan(), me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
+    const fluid_wall::NodeInput in{fr_.link(me_.j_damage.cspan()), fr_.length.cspan(), fr_.seg_begin.cspan(),
+                                   fr_.seg.cspan(),    me_.j_end_fnode.cspan(), fr_.fixed.cspan(),
+                                   fr_.fluid.cspan(),  fr_.pressure.cspan(),    fan_mass_.cspan(),
+                                   fan_root_.cspan(),  me_.bc.cspan(),          me_.b_fix.cspan()};
+    fluid_wall::pressure_change(b_, in, me_.x.cspan(), me_.y.cspan(), fr_.bulk_modulus, h, dp_.span());
+    fluid_wall::apply(b_, wv, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.j_end_fnode.cspan(), dp_.cspan(),
+                      fan_root_.cspan(), fan_mass_.cspan(), me_.x.span(), me_.y.span(), me_.vx.span(), me_.vy.span(),
+                      me_.bc.cspan(), me_.b_fix.cspan(), h, me_.j_energy.span(), me_.wall_work.span());
+  }
+
   B b_;
   const Model& m_;
   FractureFlowState<B>& fr_;
   MechanicsState<B>& me_;
   std::vector<real> fluid_;
+  Array<real, B> dp_, fan_mass_;  // mechanics.fluid_wall = "implicit": per node; per corner
+  Array<idx, B> fan_root_;
 };
 
 }  // namespace hfdem

@@ -3,6 +3,7 @@
 #pragma once
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -121,9 +122,9 @@ void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
 
 /// One step of the solid: joint forces from the current positions, contact, the triangles' explicit step,
 /// then the vertex solve of the implicit intact joints.
-template <class B>
+template <class B, class AfterStep = void (*)(real)>
 void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
-                real mass_damping, real t, real h) {
+                real mass_damping, real t, real h, AfterStep after = [](real) {}) {
   joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
                  su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span());
   if (me.c_node.size() > 0)
@@ -135,6 +136,7 @@ void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::Fl
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
                            me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h, me.j_rate.cspan(),
                            me.v_work.span());
+  after(h);  // mechanics.fluid_wall = "implicit": the walls' pressure at their end-of-step room (fracture_solid.hpp)
 }
 
 /// Sum of entry `k` of every `stride`-long record of `v` (fixed-chunk reduce_sum: deterministic).
@@ -184,6 +186,8 @@ class MechanicsModule final : public Module<B> {
   /// The fluid loads the couplings put on the solid: fracture pressure on the joints' faces (eq 23-24)
   /// and pore pressure on the triangles (eq 25-26).
   void take_fluid_load(joints::FluidLoad f) { fluid_ = f; }
+  /// mechanics.fluid_wall = "implicit": called after the vertex solve of every step.
+  void take_wall_correction(std::function<void(real)> f) { wall_ = std::move(f); }
   void take_pore_load(mechanics::PoreLoad pl) {
     pore_ = pl;
     if (pl.pressure.size > 0 && me_.t_pore.size() == 0) me_.t_pore = Array<real, B>("mechanics", 2 * me_.mass.size());
@@ -253,7 +257,8 @@ class MechanicsModule final : public Module<B> {
   void set_step(real dt) override { h_ = dt; }
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
-    step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
+    if (wall_) step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h, [this](real h) { wall_(h); });
+    else step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
     pending_ = true;
     h_last_ = s.h;
     t_last_ = s.t + s.h;
@@ -336,7 +341,7 @@ class MechanicsModule final : public Module<B> {
     if (pending_) {  // a summary right after a stop between checks: reduce copies, leave the state as it is
       auto sum = [&](const Array<real, B>& a, idx stride, idx k) { return sum_entry(b_, a.cspan(), stride, k); };
       e.external += sum(me_.b_work, 1, 0), e.pore_fluid += sum(me_.t_pore, 2, 0);
-      e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 4, 0);
+      e.dissipated += sum(me_.t_dissipated, 1, 0), e.joint_fluid += sum(me_.j_energy, 4, 0) + sum(me_.wall_work, 1, 0);
       e.joint_viscous += sum(me_.j_energy, 4, 1) + sum(me_.v_work, 1, 0), e.contact += sum(me_.c_work, 1, 0);
     }
     // The works are summed at each step's start velocities; the step's central differences reach the
@@ -407,6 +412,7 @@ class MechanicsModule final : public Module<B> {
     en_.pore_fluid += take_sum(b_, me_.t_pore, 2, 0);
     en_.dissipated += take_sum(b_, me_.t_dissipated, 1, 0);
     en_.joint_fluid += take_sum(b_, me_.j_energy, 4, 0);
+    en_.joint_fluid += take_sum(b_, me_.wall_work, 1, 0);  // mechanics.fluid_wall = "implicit"
     en_.joint_viscous += take_sum(b_, me_.j_energy, 4, 1);
     en_.joint_viscous += take_sum(b_, me_.v_work, 1, 0);  // the implicit intact springs (vertex solve)
     en_.contact += take_sum(b_, me_.c_work, 1, 0);
@@ -438,6 +444,7 @@ class MechanicsModule final : public Module<B> {
   MechanicsState<B>& me_;
   const Params& p_;
   joints::FluidLoad fluid_{};
+  std::function<void(real)> wall_;  // mechanics.fluid_wall = "implicit", or empty
   mechanics::PoreLoad pore_{};
   real c_;                         // mass damping of the next steps [1/s]
   real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
