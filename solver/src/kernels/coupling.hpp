@@ -102,9 +102,9 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
     const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
     const real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
     const real nx = (ey1 - ey0) / len, ny = -(ex1 - ex0) / len;
-    const real w0 = (x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny, w1 = (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny;
-    const real open = 0.5 * (w0 + w1);
+    const real open = 0.5 * ((x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny + (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny);
     if (open_end.size > 0) {  // per segment node: the opening of the joint end there
+      const real w0 = (x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny, w1 = (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny;
       open_end[2 * g] = fl.end0[g] == 0 ? w0 : w1;
       open_end[2 * g + 1] = fl.end0[g] == 0 ? w1 : w0;
     }
