@@ -157,7 +157,7 @@ def paraview(results, pictures, bindir, frames=""):
     jobs = [([] if not frames else ["--frames", frames], png, t) for png, t in pictures.items()]
     for extra, png, t in jobs:
         cmd = [xvfb, "-a", pvbatch, script, os.path.join(vtk, "results.pvd"), png, "--time", repr(t)] + extra
-        for attempt in range(2):  # pvbatch under Xvfb now and then aborts in GLX before rendering: retry once
+        for attempt in range(3):  # pvbatch under Xvfb now and then aborts in GLX before rendering: try again
             r = subprocess.run(cmd, capture_output=True, text=True)
             if r.returncode == 0 and os.path.exists(png):
                 break

@@ -151,7 +151,7 @@ def main():
 
     def render(*args):
         cmd = [xvfb, "-a", pvbatch, script] + list(args)
-        for _ in range(2):  # pvbatch under Xvfb now and then aborts in GLX before it renders: once more
+        for _ in range(3):  # pvbatch under Xvfb now and then aborts in GLX before it renders: try again
             r = subprocess.run(cmd, capture_output=True, text=True)
             if r.returncode == 0 or "render_cracks:" in r.stdout + r.stderr:
                 break
