@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "backend/array.hpp"
+#include "kernels/joints.hpp"
 #include "kernels/mechanics.hpp"
 
 namespace hfdem::coupling {
@@ -98,10 +99,9 @@ void fracture_aperture(B, FractureLink fl, Span<const real> x, Span<const real> 
   const bool with_ex = fl.exchange0.size > 0;
   forall(B{}, aperture.size, HFDEM_LAMBDA(idx g) {
     const idx a0 = fl.corner[4 * g], a1 = fl.corner[4 * g + 1], b0 = fl.corner[4 * g + 2], b1 = fl.corner[4 * g + 3];
-    const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
-    const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
-    const real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
-    const real nx = (ey1 - ey0) / len, ny = -(ex1 - ex0) / len;
+    real dx, dy;
+    const real len = joints::midline(x, y, a0, a1, b0, b1, dx, dy);
+    const real nx = dy / len, ny = -dx / len;
     const real open = 0.5 * ((x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny + (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny);
     if (open_end.size > 0) {  // per segment node: the opening of the joint end there
       const real w0 = (x[b1] - x[a0]) * nx + (y[b1] - y[a0]) * ny, w1 = (x[b0] - x[a1]) * nx + (y[b0] - y[a1]) * ny;

@@ -24,14 +24,19 @@ struct WallVertexView {
   Span<const std::int8_t> fend_local;
 };
 
-/// Every corner its own fan, then per vertex the corners joined by intact springs this step (union-find):
-/// fan_root the fan's first corner, fan_mass its summed mass. Corners at larger fans than kMaxFan: root -1.
+/// Every corner its own fan (once: the corners of no vertex group keep it).
 template <class B>
-void fans(B, WallVertexView w, Span<const real> spring, Span<const real> mass, Span<real> fan_mass, Span<idx> fan_root) {
+void single_fans(B, Span<const real> mass, Span<real> fan_mass, Span<idx> fan_root) {
   forall(B{}, fan_root.size, HFDEM_LAMBDA(idx c) {
     fan_root[c] = c;
     fan_mass[c] = mass[c / 3];
   });
+}
+
+/// Per vertex the corners joined by intact springs this step (union-find): fan_root the fan's first
+/// corner, fan_mass its summed mass. Corners at larger fans than kMaxFan: root -1.
+template <class B>
+void fans(B, WallVertexView w, Span<const real> spring, Span<const real> mass, Span<real> fan_mass, Span<idx> fan_root) {
   const joints::VertexView v = w.v;
   forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
     const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
@@ -95,13 +100,11 @@ void pressure_change(B, NodeInput in, Span<const real> x, Span<const real> y, re
       if (i < 0) continue;
       if (ne == kMaxEnds) return;  // a crowded junction: explicit
       const idx a0c = fl.corner[4 * g], a1c = fl.corner[4 * g + 1], b0c = fl.corner[4 * g + 2], b1c = fl.corner[4 * g + 3];
-      const real ex0 = 0.5 * (x[a0c] + x[b1c]), ey0 = 0.5 * (y[a0c] + y[b1c]);
-      const real ex1 = 0.5 * (x[a1c] + x[b0c]), ey1 = 0.5 * (y[a1c] + y[b0c]);
-      real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
+      real dx, dy, len = joints::midline(x, y, a0c, a1c, b0c, b1c, dx, dy);
       if (!(len > 0)) len = in.length[g];
       const idx ca = i == 0 ? a0c : a1c, cb = i == 0 ? b1c : b0c;
-      nx[ne] = (ey1 - ey0) / len;
-      ny[ne] = -(ex1 - ex0) / len;
+      nx[ne] = dy / len;
+      ny[ne] = -dx / len;
       w[ne] = (x[cb] - x[ca]) * nx[ne] + (y[cb] - y[ca]) * ny[ne];
       hl[ne] = 0.5 * in.length[g];
       a0[ne] = fl.aperture0[g];
@@ -198,11 +201,10 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const idx fn = end_node[code];
       if (fn < 0 || damage[j] < 1 || dp[fn] == 0) return;
       const idx a0 = corner4[4 * j], a1 = corner4[4 * j + 1], b0 = corner4[4 * j + 2], b1 = corner4[4 * j + 3];
-      const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
-      const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
-      const real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
+      real dx, dy;
+      const real len = joints::midline(x, y, a0, a1, b0, b1, dx, dy);
       if (!(len > 0)) return;
-      const real nx = (ey1 - ey0) / len, ny = -(ex1 - ex0) / len;
+      const real nx = dy / len, ny = -dx / len;
       const real f = dp[fn] * 0.5 * len;
       const int ra = local_root(la), rb = local_root(lb);
       fx[ra] -= f * nx, fy[ra] -= f * ny;

@@ -84,6 +84,18 @@ HFDEM_HD inline void broken_traction(const EndInput& in, const LawParams& p, con
   }
 }
 
+/// Mid-line of a joint's two faces, from end 0 (the mean of corners a0, b1) to end 1 (of a1, b0): its
+/// length (0 for a collapsed joint) and the differences dx, dy; tangent (dx, dy) / len, normal into side 1
+/// (dy, -dx) / len.
+template <class S>
+HFDEM_HD inline real midline(const S& x, const S& y, idx a0, idx a1, idx b0, idx b1, real& dx, real& dy) {
+  const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
+  const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
+  dx = ex1 - ex0;
+  dy = ey1 - ey0;
+  return sqrt(dx * dx + dy * dy);
+}
+
 /// Joints: the four corner slots (side 0 node 0, node 1; side 1 node 0, node 1; side 1 node 0 lies on
 /// side 0 node 1), initial length, material, and the state written by the step.
 struct JointView {
@@ -134,11 +146,9 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
   forall(B{}, j.count, HFDEM_LAMBDA(idx k) {
     const idx a0 = j.corner[4 * k], a1 = j.corner[4 * k + 1], b0 = j.corner[4 * k + 2], b1 = j.corner[4 * k + 3];
     // Mid-line of the two faces: tangent t from end 0 (a0, b1) to end 1 (a1, b0), normal n into side 1.
-    const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
-    const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
-    real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
+    real dx, dy, len = midline(x, y, a0, a1, b0, b1, dx, dy);
     if (!(len > 0)) len = j.length0[k];
-    const real tx = (ex1 - ex0) / len, ty = (ey1 - ey0) / len;
+    const real tx = dx / len, ty = dy / len;
     const real nx = ty, ny = -tx;
     const JointMaterial mat = table[j.material[k]];
     const real kn = ld.penalty * ld.young / j.length0[k];
@@ -304,11 +314,9 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
                     Loading ld) {
   return reduce_sum(b, j.count, HFDEM_LAMBDA(idx k) {
     const idx a0 = j.corner[4 * k], a1 = j.corner[4 * k + 1], b0 = j.corner[4 * k + 2], b1 = j.corner[4 * k + 3];
-    const real ex0 = 0.5 * (x[a0] + x[b1]), ey0 = 0.5 * (y[a0] + y[b1]);
-    const real ex1 = 0.5 * (x[a1] + x[b0]), ey1 = 0.5 * (y[a1] + y[b0]);
-    real len = sqrt((ex1 - ex0) * (ex1 - ex0) + (ey1 - ey0) * (ey1 - ey0));
+    real dx, dy, len = midline(x, y, a0, a1, b0, b1, dx, dy);
     if (!(len > 0)) len = j.length0[k];
-    const real tx = (ex1 - ex0) / len, ty = (ey1 - ey0) / len, nx = ty, ny = -tx;
+    const real tx = dx / len, ty = dy / len, nx = ty, ny = -tx;
     const JointMaterial mat = table[j.material[k]];
     const bool imp = ld.intact_penalty > 0 && j.implicit.size > 0 && j.implicit[k];
     const bool intact_imp = imp && j.damage[k] == 0;

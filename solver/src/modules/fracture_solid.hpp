@@ -40,6 +40,7 @@ class FractureSolidCoupling final : public Module<B> {
       dp_ = Array<real, B>("fracture_solid", static_cast<idx>(m.n_fnodes()));
       fan_mass_ = Array<real, B>("fracture_solid", me_.x.size());
       fan_root_ = Array<idx, B>("fracture_solid", me_.x.size());
+      fluid_wall::single_fans(b_, me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
       me_.wall_work = Array<real, B>("mechanics", me_.vertices().count);
       mech.take_wall_correction([this](real h) { correct_walls(h); });
     }
