@@ -15,17 +15,10 @@ import sys
 import numpy
 
 from paraview.simple import (AssignViewToLayout, ColorBy, CreateLayout, CreateView, GetColorTransferFunction,
-                             GetScalarBar, PVDReader, Render, SaveScreenshot, Show, Threshold, UpdatePipeline)
+                             GetScalarBar, PVDReader, Render, SaveScreenshot, Show, UpdatePipeline)
 
-
-def threshold(src, array, lo, hi):
-    th = Threshold(Input=src)
-    th.Scalars = ["CELLS", array]
-    try:
-        th.LowerThreshold, th.UpperThreshold = lo, hi
-    except AttributeError:
-        th.ThresholdRange = [lo, hi]
-    return th
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pv_common import plain_view, threshold  # noqa: E402
 
 
 def solid(d, colour, width=None):
@@ -36,14 +29,7 @@ def solid(d, colour, width=None):
 
 
 def make_view(size):
-    v = CreateView("RenderView")
-    v.ViewSize = size
-    v.OrientationAxesVisibility = 0
-    v.Background = [1, 1, 1]
-    try:
-        v.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
+    v = plain_view(CreateView("RenderView"), size)
     v.InteractionMode = "2D"
     return v
 

@@ -10,7 +10,10 @@ import os
 import sys
 
 from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction, GetScalarBar,
-                             Line, PVDReader, Render, SaveScreenshot, Show, Threshold, UpdatePipeline)
+                             Line, PVDReader, Render, SaveScreenshot, Show, UpdatePipeline)
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pv_common import plain_view, threshold  # noqa: E402
 
 
 def main():
@@ -29,22 +32,10 @@ def main():
     UpdatePipeline(time=t, proxy=reader)
     view = GetActiveViewOrCreate("RenderView")
     view.ViewTime = t
-    view.ViewSize = [int(v) for v in a.size.split(",")]
-    view.OrientationAxesVisibility = 0
-    view.Background = [1, 1, 1]
-    try:
-        view.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
+    plain_view(view, [int(v) for v in a.size.split(",")])
 
     def kind_range(lo, hi):
-        th = Threshold(Input=reader)
-        th.Scalars = ["CELLS", "cell_kind"]
-        try:
-            th.LowerThreshold, th.UpperThreshold = lo, hi
-        except AttributeError:
-            th.ThresholdRange = [lo, hi]
-        return th
+        return threshold(reader, "cell_kind", lo, hi)
 
     tri = kind_range(0, 0)
     d = Show(tri, view)
