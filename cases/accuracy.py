@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """make accuracy: what accuracy costs in time, per case and per knob.
 
-Every case folder with a `sweep.toml` names its runner and its knobs. Each knob value is one run of the
+Every case folder with a `sweep.toml` names its runner and its knobs (a folder may hold more sweeps,
+`sweep-NAME.toml`, drawn as the case `FOLDER-NAME`). Each knob value is one run of the
 case with that one scene key changed (`hfdem-mesh --set`, or the runner's mesh-size flag), measured by the
 case's own reference through the runner's `--metrics` JSON: error and wall time (mesh + solve + post).
 Writes OUT/NAME.csv per case, then the page (docs/accuracy.md) with one error-against-time figure per
@@ -30,8 +31,27 @@ def die(msg):
     sys.exit(1)
 
 
+def sweeps():
+    """Every sweep: its name (the folder's for sweep.toml, FOLDER-NAME for sweep-NAME.toml) -> (folder, file)."""
+    found = {}
+    for d in sorted(os.listdir(HERE)):
+        if os.path.isdir(os.path.join(HERE, d)):
+            for f in sorted(os.listdir(os.path.join(HERE, d))):
+                m = re.fullmatch(r"sweep(-[a-z0-9-]+)?\.toml", f)
+                if m:
+                    found[d + (m.group(1) or "")] = (d, os.path.join(HERE, d, f))
+    return dict(sorted(found.items()))
+
+
+SWEEPS = sweeps()
+
+
+def case_folder(case):
+    return SWEEPS[case][0]
+
+
 def load_sweep(case):
-    path = os.path.join(HERE, case, "sweep.toml")
+    path = SWEEPS[case][1]
     with open(path, "rb") as f:
         sw = tomllib.load(f)
     for key in ("command", "reference", "knob"):
@@ -67,7 +87,7 @@ def run_one(case, sw, sets, size, out_dir, a, extra=(), need_error=True, threads
     metrics = os.path.join(out_dir, "metrics.json")
     if os.path.exists(metrics):
         os.remove(metrics)
-    subst = {"py": PY, "root": ROOT, "case": os.path.join(HERE, case),
+    subst = {"py": PY, "root": ROOT, "case": os.path.join(HERE, case_folder(case)),
              "threads": a.threads if threads is None else fmt(threads), "size": fmt(size),
              "backend": a.backend}
     cmd = [c.format(**subst) for c in sw["command"]]
@@ -186,7 +206,7 @@ def prepare_remote(cases, a, folder):
                            'nvidia-smi -L | head -1 > "$OUT/device.txt"']
     for case in remote_cases(cases):
         sw = load_sweep(case)
-        scene = os.path.join(HERE, case, sw.get("scene", "scene.toml"))
+        scene = os.path.join(HERE, case_folder(case), sw.get("scene", "scene.toml"))
         only = [k for k in a.knobs.split(",") if k]
         for name, v, sets, size, threads, shipped, tag in plan(case, sw, a.quick):
             key = remote_key(case, tag)
@@ -267,19 +287,20 @@ def figure(case, sw, rows, png):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    lo = float(sw.get("error_floor", 1e-12))  # errors below it (a 0) drawn on it
     for on_gpu, style in ((False, "o-"), (True, "D--")):
         for i, k in enumerate(sw["knob"]):
             pts = [r for r in rows if r["knob"] == knob_name(k) and is_gpu(r) == on_gpu]
             if not pts:
                 continue
-            ax.loglog([r["wall_s"] for r in pts], [max(r["error"], 1e-12) for r in pts], style, color=f"C{i}",
+            ax.loglog([r["wall_s"] for r in pts], [max(r["error"], lo) for r in pts], style, color=f"C{i}",
                       label=knob_name(k) + (" (GPU)" if on_gpu else ""), mfc="none" if on_gpu else None)
             for r in pts:
-                ax.annotate(r["value"], (r["wall_s"], max(r["error"], 1e-12)), textcoords="offset points",
+                ax.annotate(r["value"], (r["wall_s"], max(r["error"], lo)), textcoords="offset points",
                             xytext=(4, 3), fontsize=7, color=f"C{i}")
         d = [r for r in rows if r["default"] and is_gpu(r) == on_gpu]
         if d:
-            ax.loglog([d[0]["wall_s"]], [max(d[0]["error"], 1e-12)], "k*", ms=14, zorder=5, mfc="none" if on_gpu else None,
+            ax.loglog([d[0]["wall_s"]], [max(d[0]["error"], lo)], "k*", ms=14, zorder=5, mfc="none" if on_gpu else None,
                       label="as the case ships" + (" (GPU)" if on_gpu else ""))
     peer = sw.get("peer")
     if peer:
@@ -292,7 +313,7 @@ def figure(case, sw, rows, png):
                 ax.loglog([float(r["wall_s"]) for r in p], [float(r["max_err"]) for r in p], style, color="0.5",
                           label=f"{peer['name']}, {kind}")
     ax.set_xlabel("wall time, mesh + solve + post [s]")
-    ax.set_ylabel("error")
+    ax.set_ylabel("error" + (f" (below {lo:g}: drawn at {lo:g})" if "error_floor" in sw else ""))
     import textwrap
     ax.set_title("\n".join(textwrap.wrap(f"{case}: error against {sw['reference']}", 70)), fontsize=10)
     ax.grid(alpha=0.3, which="both")
@@ -340,7 +361,7 @@ def page(results, a):
              f"{datetime.date.today().isoformat()}; rows made on "
              f"{', '.join(sorted({r['device'] for _, rows in results.values() for r in rows}))} (each row's device "
              "is in its CSV). Each case's "
-             "`sweep.toml` lists its knobs; every point is one run of the case with that one scene key changed "
+             "`sweep.toml` (or `sweep-NAME.toml`: the section FOLDER-NAME) lists its knobs; every point is one run of the case with that one scene key changed "
              "and everything else as the case ships it (its scene, and hfdem's defaults for the keys the scene "
              "leaves unset), timed over the whole pipeline (`hfdem-mesh` + `hfdem-solve` + `hfdem-post`). The "
              "star is the run with every knob as shipped. The last column is the case's own check on that one "
@@ -402,8 +423,10 @@ def main():
     cpu = platform.processor() or platform.machine()
     a.device = (f"{a.backend.upper()} ({os.cpu_count()} cores, {cpu}), {a.threads or 'all'} threads" if a.backend == "cpu"
                 else a.backend)
-    cases = [c for c in (a.cases.split(",") if a.cases else sorted(os.listdir(HERE)))
-             if os.path.exists(os.path.join(HERE, c, "sweep.toml"))]
+    for c in (a.cases.split(",") if a.cases else []):
+        if c not in SWEEPS:
+            die(f"--cases: no sweep {c!r} (sweeps: {', '.join(SWEEPS)})")
+    cases = a.cases.split(",") if a.cases else list(SWEEPS)
     if a.quick:
         cases = [c for c in cases if any(k.get("quick") for k in load_sweep(c)["knob"])]
     if not cases:
@@ -417,9 +440,9 @@ def main():
         sweep_case(c, a)
     # The page: every case with a sweep and a table under OUT (this run's and earlier runs' with --cases).
     results = {}
-    for c in sorted(os.listdir(HERE)):
+    for c in SWEEPS:
         paths = [p for p in (table_path(a.out, c, b) for b in ("cpu", "cuda")) if os.path.exists(p)]
-        if os.path.exists(os.path.join(HERE, c, "sweep.toml")) and paths and (not a.quick or c in cases):
+        if paths and (not a.quick or c in cases):
             results[c] = (load_sweep(c), [r for p in paths for r in read_rows(p)])
     page(results, a)
 

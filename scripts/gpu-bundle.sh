@@ -24,6 +24,8 @@ for c in 30 60 90; do $B/hfdem-mesh cases/hf-nf-$c/scene.toml -o gpu.tmp/models/
 for sy in 2 4 6 8; do
   $B/hfdem-mesh cases/hf-nf-stress/scene.toml -o gpu.tmp/models/st$sy-h2.5.h5 --quiet "${h2[@]}" --set in_situ_stress.y=${sy}e6
 done
+# KGD grown without a path (issue: from 1 s on), to 3 s or as far as the call allows
+$B/hfdem-mesh cases/kgd/anywhere.toml -o gpu.tmp/models/kgdany-3s.h5 --quiet --set time.end=3.0 --set time.output_interval=0.1
 (cd gpu.tmp && tar cf - models | xz -6 -T2 > models.tar.xz && rm -rf models)
 cp scripts/gpu/{run.sh,parity.sh,reduce.py} gpu.tmp/  # attach_model.py runs here, on what comes back
 git log -1 --format=%h > gpu.tmp/commit.txt

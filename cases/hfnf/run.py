@@ -126,8 +126,8 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for hfdem-mesh --set (repeatable)")
     ap.add_argument("--out", default="", help="output folder (default: the case's out/)")
     ap.add_argument("--metrics", default="",
-                    help="with --control: write its error (the crack's largest distance from the axis) and times "
-                         "as JSON here (make accuracy)")
+                    help="write the error (with --control the crack's largest distance from the axis, else the mean "
+                         "re-initiation offset along the NFs) and times as JSON here (make accuracy)")
     a = ap.parse_args()
     case = os.path.abspath(a.case)
     name = os.path.basename(case)
@@ -177,7 +177,36 @@ def main():
         w.writeheader()
         w.writerows(rows)
     os.replace(os.path.join(out, "summary.csv.tmp"), os.path.join(out, "summary.csv"))
-    sys.exit(check(name, a.expect, rows, sizes, stresses))
+    failure = check(name, a.expect, rows, sizes, stresses)
+    if a.metrics:
+        write_metrics(a.metrics, rows, nfs, failure)
+    sys.exit(failure)
+
+
+def write_metrics(path, rows, nfs, failure):
+    """make accuracy: the mean distance along the NFs from the contact to where the crack goes on beyond
+    them (0: crossed at the contact), of the last mesh and stress; an NF met and not left counts half its
+    length (the farthest the crack can go on along it), an NF not met its whole length."""
+    import json
+    last = [r for r in rows if r["h"] == rows[-1]["h"] and r["sigma_y"] == rows[-1]["sigma_y"]]
+    half = [0.5 * math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in nfs]
+    dist = []
+    for r in last:
+        f = int(r["fracture"])
+        if r["mode"] == "none":
+            dist.append(2 * half[min(f, len(half) - 1)])
+        elif r["offset"]:
+            dist.append(float(r["offset"]))
+        else:
+            dist.append(0.0 if r["mode"] == "crossed" else half[min(f, len(half) - 1)])
+    m = {"error": sum(dist) / len(dist),
+         "error_kind": "mean distance along the NFs from the contact to the crack's re-initiation beyond them [m] "
+                       "(0: crossed at the contact; an NF not left counts half its length)",
+         "wall_s": sum(float(r["mesh_s"]) + float(r["solve_s"]) for r in last[:1]), "solve_s": float(last[0]["solve_s"]),
+         "passed": not failure, "modes": [r["mode"] for r in last]}
+    with open(path + ".tmp", "w") as f:
+        json.dump(m, f)
+    os.replace(path + ".tmp", path)
 
 
 def control(a, name, out, text, h, reach=0.3, max_angle=5.0, end=0.12):

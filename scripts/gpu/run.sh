@@ -1,5 +1,6 @@
 #!/bin/bash
-# One device call: bench, kgd full rate, then the hf-nf h/2 batch beside the parity tests. Writes under $OUT.
+# One device call: bench, kgd full rate, then the hf-nf h/2 batch and KGD grown without a path to 3 s
+# (as far as the call's time allows) beside the parity tests. Writes under $OUT.
 set -u
 G=$PWD/gpu; export LD_LIBRARY_PATH=$G/lib; cd $G
 T0=$(date +%s); el() { echo "[$(( $(date +%s) - T0 )) s] $*" >> $OUT/times.txt; }
@@ -16,7 +17,8 @@ import h5py
 f=h5py.File('kgd.h5','r'); print({k:v for k,v in f['summary'].attrs.items()})" >> $OUT/kgd.log 2>&1)
 mkdir -p /tmp/r
 for m in models/*.h5; do n=$(basename $m .h5)
-  ( OMP_NUM_THREADS=1 timeout ${NFT:-230} bin/hfdem-solve $m -o /tmp/r/$n.h5 --backend cuda --no-progress > /tmp/r/$n.log 2>&1; echo "rc=$?" >> /tmp/r/$n.log
+  tl=${NFT:-230}; case $n in kgdany*) tl=$(( 560 - ($(date +%s) - T0) ));; esac  # the long one: what is left
+  ( OMP_NUM_THREADS=1 timeout $tl bin/hfdem-solve $m -o /tmp/r/$n.h5 --backend cuda --no-progress > /tmp/r/$n.log 2>&1; echo "rc=$?" >> /tmp/r/$n.log
     f=/tmp/r/$n.h5; [ -f $f ] || f=/tmp/r/$n.h5.tmp; python3 reduce.py $f /tmp/r/$n-red.h5 >> /tmp/r/$n.log 2>&1 ) &
 done
 timeout 120 bin/test_backends > $OUT/backends.log 2>&1; el "backends rc=$?"
@@ -24,5 +26,6 @@ HFDEM_PARITY_MODELS=$P/flemisch-2b.h5,$P/mixed-complex.h5,$P/terzaghi.h5,$P/kgd.
   timeout 100 bin/test_backends --gtest_filter='*OnModelFiles' > $OUT/parity.log 2>&1; el "parity rc=$?"
 HFDEM_PARITY_MODELS=$P/hf-nf-90.h5 HFDEM_PARITY_STEPS=${NFSTEPS:-15000} timeout 60 bin/test_backends --gtest_filter='*OnModelFiles' >> $OUT/parity.log 2>&1; el "parity-nf rc=$?"
 wait; el nf
-cd /tmp/r && ls -la >> $OUT/times.txt && tar cf - *-red.h5 *.log | xz -1 -T8 > $OUT/nf.tar.xz
+cd /tmp/r && ls -la >> $OUT/times.txt && tar cf - $(ls *-red.h5 *.log | grep -v kgdany) | xz -1 -T8 > $OUT/nf.tar.xz
+ls kgdany* >/dev/null 2>&1 && tar cf - kgdany* | xz -1 -T8 > $OUT/kgdany.tar.xz
 el done
