@@ -8,6 +8,7 @@ import glob
 import os
 import shutil
 import subprocess
+import time
 import sys
 
 import h5py
@@ -156,11 +157,13 @@ def paraview(results, pictures, bindir, frames=""):
     script = os.path.join(ROOT, "post", "render_cracks.py")
     jobs = [([] if not frames else ["--frames", frames], png, t) for png, t in pictures.items()]
     for extra, png, t in jobs:
-        cmd = [xvfb, "-a", pvbatch, script, os.path.join(vtk, "results.pvd"), png, "--time", repr(t)] + extra
-        for attempt in range(3):  # pvbatch under Xvfb now and then aborts in GLX before rendering: try again
+        cmd = [xvfb, "-a", "-s", "-screen 0 1280x1024x24", pvbatch, script, os.path.join(vtk, "results.pvd"), png,
+               "--time", repr(t)] + extra
+        for attempt in range(5):  # pvbatch under Xvfb now and then aborts in GLX before rendering: try again
             r = subprocess.run(cmd, capture_output=True, text=True)
             if r.returncode == 0 and os.path.exists(png):
                 break
+            time.sleep(2 + 2 * attempt)
         else:
             sys.exit("hf-nf figures: pvbatch render_cracks.py failed for %s: %s" % (
                 png, " | ".join(r.stderr.strip().splitlines()[-2:])))

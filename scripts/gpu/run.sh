@@ -17,7 +17,8 @@ import h5py
 f=h5py.File('kgd.h5','r'); print({k:v for k,v in f['summary'].attrs.items()})" >> $OUT/kgd.log 2>&1)
 mkdir -p /tmp/r
 for m in models/*.h5; do n=$(basename $m .h5)
-  tl=${NFT:-230}; case $n in kgdany*) tl=$(( 560 - ($(date +%s) - T0) ));; esac  # the long one: what is left
+  left=$(( ${LIMIT:-585} - 35 - ($(date +%s) - T0) )); tl=${NFT:-230}; [ $tl -gt $left ] && tl=$left
+  case $n in kgdany*) tl=$left;; esac  # the long one: what the call's LIMIT [s] leaves
   ( OMP_NUM_THREADS=1 timeout $tl bin/hfdem-solve $m -o /tmp/r/$n.h5 --backend cuda --no-progress > /tmp/r/$n.log 2>&1; echo "rc=$?" >> /tmp/r/$n.log
     f=/tmp/r/$n.h5; [ -f $f ] || f=/tmp/r/$n.h5.tmp; python3 reduce.py $f /tmp/r/$n-red.h5 >> /tmp/r/$n.log 2>&1 ) &
 done

@@ -9,6 +9,7 @@ import os
 import shutil
 import struct
 import subprocess
+import time
 import sys
 import zlib
 
@@ -150,11 +151,12 @@ def main():
     pvd = os.path.join(vtk, "results.pvd")
 
     def render(*args):
-        cmd = [xvfb, "-a", pvbatch, script] + list(args)
-        for _ in range(3):  # pvbatch under Xvfb now and then aborts in GLX before it renders: try again
-            r = subprocess.run(cmd, capture_output=True, text=True)
+        cmd = [xvfb, "-a", "-s", "-screen 0 1280x1024x24", pvbatch, script] + list(args)
+        for k in range(5):  # pvbatch under Xvfb now and then aborts in GLX before it renders (seen on a
+            r = subprocess.run(cmd, capture_output=True, text=True)  # loaded machine): try again, later
             if r.returncode == 0 or "render_cracks:" in r.stdout + r.stderr:
                 break
+            time.sleep(2 + 2 * k)
         return r
 
     png = os.path.join(a.out, "cracks.png")
