@@ -325,6 +325,9 @@ def figure(case, sw, rows, png):
 
 
 def advice(sw, rows):
+    if sw.get("compare_times") is False:  # the sweep's times were taken beside other work (its notes say)
+        d = [r for r in rows if r["default"]]
+        return f"As the case ships: {d[0]['error']:.3g} in {d[0]['wall_s']:.3g} s." if d else ""
     text = advice_on([r for r in rows if not is_gpu(r)])
     g = [r for r in rows if is_gpu(r) and r["default"]]
     c = [r for r in rows if not is_gpu(r) and r["default"]]
