@@ -1,17 +1,18 @@
 #!/bin/bash
 # One device call: bench, kgd full rate, then the hf-nf h/2 batch and KGD grown without a path to 3 s
-# (as far as the call's time allows) beside the parity tests. Writes under $OUT.
+# (as far as the call's time allows) beside the parity tests. Writes under $OUT. BENCH=0: no bench and
+# no kgd rate (a short call: LIMIT [s] below 450).
 set -u
 G=$PWD/gpu; export LD_LIBRARY_PATH=$G/lib; cd $G
 T0=$(date +%s); el() { echo "[$(( $(date +%s) - T0 )) s] $*" >> $OUT/times.txt; }
 nvidia-smi --query-gpu=name,memory.total,clocks.max.sm --format=csv > $OUT/times.txt 2>&1; nproc >> $OUT/times.txt; cat commit.txt >> $OUT/times.txt
 tar xJf models.tar.xz && el untar
-{ bin/hfdem-bench-mech --backend cuda --steps 200 --sizes 1e4,1e5,1e6,4e6
+[ "${BENCH:-1}" = 1 ] && { bin/hfdem-bench-mech --backend cuda --steps 200 --sizes 1e4,1e5,1e6,4e6
   echo; echo "explicit:"; bin/hfdem-bench-mech --backend cuda --steps 200 --sizes 1e6 --intact explicit
   echo; bin/hfdem-bench-pore --backend cuda --sizes 1e4,1e5,1e6,4e6 --steps 500
   } > $OUT/bench.md 2>&1; el bench
 P=parity
-timeout 30 bin/hfdem-solve $P/kgd-full.h5 -o /tmp/kgd.h5 --backend cuda --no-progress --max-steps ${KGDSTEPS:-40000} > $OUT/kgd.log 2>&1; el "kgd rc=$?"
+[ "${BENCH:-1}" = 1 ] && timeout 30 bin/hfdem-solve $P/kgd-full.h5 -o /tmp/kgd.h5 --backend cuda --no-progress --max-steps ${KGDSTEPS:-40000} > $OUT/kgd.log 2>&1; el "kgd rc=$?"
 (cd /tmp && python3 -c "
 import h5py
 f=h5py.File('kgd.h5','r'); print({k:v for k,v in f['summary'].attrs.items()})" >> $OUT/kgd.log 2>&1)
