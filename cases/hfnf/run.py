@@ -201,7 +201,7 @@ def write_metrics(path, rows, nfs, failure):
             dist.append(0.0 if r["mode"] == "crossed" else half[min(f, len(half) - 1)])
     m = {"error": sum(dist) / len(dist),
          "error_kind": "mean distance along the NFs from the contact to the crack's re-initiation beyond them [m] "
-                       "(0: crossed at the contact; an NF not left counts half its length)",
+                       "(0: crossed at the contact; an NF met and not left counts half its length, one not met its whole length)",
          "wall_s": sum(float(r["mesh_s"]) + float(r["solve_s"]) for r in last[:1]), "solve_s": float(last[0]["solve_s"]),
          "passed": not failure, "modes": [r["mode"] for r in last]}
     with open(path + ".tmp", "w") as f:
