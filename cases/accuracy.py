@@ -8,6 +8,13 @@ case's own reference through the runner's `--metrics` JSON: error and wall time 
 Writes OUT/NAME.csv per case, then the page (docs/accuracy.md) with one error-against-time figure per
 case (docs/img/accuracy-NAME.png), a table and one sentence of advice. `--quick` runs each knob's
 `quick` values only and writes the page under OUT (CI exercises the machinery with it).
+
+A sweep's keys: `command` (the runner, with {py} {root} {case} {threads} {size} {backend}), `reference`,
+`[[knob]]` (`key`, `values`, `default`, optional `label`, `quick`); optional `about`, `notes`, `scene`,
+`size_key` and `size_in_command` (the mesh size travels in the command), `reference_run` (the error is
+against that run of ours), `remote` (the runner checks given results: --prepare / --collect), `peer`,
+`error_floor` (errors below it, a 0, drawn on it) and `compare_times = false` (times taken beside other
+work: no advice drawn from them).
 """
 import argparse
 import csv
@@ -326,8 +333,7 @@ def figure(case, sw, rows, png):
 
 def advice(sw, rows):
     if sw.get("compare_times") is False:  # the sweep's times were taken beside other work (its notes say)
-        d = [r for r in rows if r["default"]]
-        return f"As the case ships: {d[0]['error']:.3g} in {d[0]['wall_s']:.3g} s." if d else ""
+        return advice_on([r for r in rows if r["default"] and not is_gpu(r)])
     text = advice_on([r for r in rows if not is_gpu(r)])
     g = [r for r in rows if is_gpu(r) and r["default"]]
     c = [r for r in rows if not is_gpu(r) and r["default"]]

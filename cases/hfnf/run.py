@@ -163,13 +163,13 @@ def main():
                 cmd += ["--threads", a.threads]
             ts, _ = run(cmd, log, name)
             csv_path = os.path.join(out, stem + "-interaction.csv")
-            run([os.path.join(a.bin, "hfdem-post"), "interaction", results, "-o", csv_path], log, name)
-            run([os.path.join(a.bin, "hfdem-post"), "fractures", results, "-o", os.path.join(out, stem + "-fractures.csv")], log, name)
+            tp, _ = run([os.path.join(a.bin, "hfdem-post"), "interaction", results, "-o", csv_path], log, name)
+            tf, _ = run([os.path.join(a.bin, "hfdem-post"), "fractures", results, "-o", os.path.join(out, stem + "-fractures.csv")], log, name)
             for r in csv.DictReader(open(csv_path)):
                 rows.append({"case": name, "angle": "%.0f" % angle, "sigma_x": sx0, "sigma_y": sy,
                              "stress_difference": sx0 - sy, "h": h, "fracture": r["fracture"], "mode": r["mode"],
                              "offset": r["offset"], "contact_time": r["contact_time"], "branch": r["branch"],
-                             "mesh_s": "%.2f" % tm, "solve_s": "%.2f" % ts})
+                             "mesh_s": "%.2f" % tm, "solve_s": "%.2f" % ts, "post_s": "%.2f" % (tp + tf)})
                 print("%s: sigma_y %g MPa, h %g: fracture %s %s, offset %s m, contact at %s s (solve %.0f s)" % (
                     name, sy / 1e6, h, r["fracture"], r["mode"], r["offset"] or "-", r["contact_time"] or "-", ts))
     with open(os.path.join(out, "summary.csv.tmp"), "w", newline="") as f:
@@ -192,17 +192,17 @@ def write_metrics(path, rows, nfs, failure):
     half = [0.5 * math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in nfs]
     dist = []
     for r in last:
-        f = int(r["fracture"])
+        hf = half[min(int(r["fracture"]), len(half) - 1)]
         if r["mode"] == "none":
-            dist.append(2 * half[min(f, len(half) - 1)])
+            dist.append(2 * hf)
         elif r["offset"]:
             dist.append(float(r["offset"]))
         else:
-            dist.append(0.0 if r["mode"] == "crossed" else half[min(f, len(half) - 1)])
+            dist.append(0.0 if r["mode"] == "crossed" else hf)
     m = {"error": sum(dist) / len(dist),
          "error_kind": "mean distance along the NFs from the contact to the crack's re-initiation beyond them [m] "
                        "(0: crossed at the contact; an NF met and not left counts half its length, one not met its whole length)",
-         "wall_s": sum(float(r["mesh_s"]) + float(r["solve_s"]) for r in last[:1]), "solve_s": float(last[0]["solve_s"]),
+         "wall_s": sum(float(last[0][k]) for k in ("mesh_s", "solve_s", "post_s")), "solve_s": float(last[0]["solve_s"]),
          "passed": not failure, "modes": [r["mode"] for r in last]}
     with open(path + ".tmp", "w") as f:
         json.dump(m, f)
