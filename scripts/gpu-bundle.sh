@@ -7,12 +7,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=build/bin
-for t in hfdem-mesh hfdem-solve test_backends hfdem-bench-mech hfdem-bench-pore; do
+for t in hfdem-mesh hfdem-solve test_backends hfdem-bench-mech hfdem-bench-pore hfdem-bench-fracture; do
   [ -x $B/$t ] || { echo "gpu-bundle: $B/$t not found: run make build" >&2; exit 1; }
 done
 $B/hfdem-solve --version | grep -q cuda || { echo "gpu-bundle: $B/hfdem-solve has no CUDA backend (nvcc not found at build)" >&2; exit 1; }
 rm -rf gpu.tmp && mkdir -p gpu.tmp/bin gpu.tmp/lib gpu.tmp/parity gpu.tmp/models
-cp $B/{hfdem-solve,test_backends,hfdem-bench-mech,hfdem-bench-pore} gpu.tmp/bin/ && strip gpu.tmp/bin/*
+cp $B/{hfdem-solve,test_backends,hfdem-bench-mech,hfdem-bench-pore,hfdem-bench-fracture} gpu.tmp/bin/ && strip gpu.tmp/bin/*
 for b in gpu.tmp/bin/*; do ldd $b | awk '/=>/ {print $3}'; done | sort -u \
   | grep -vE 'libc\.so|libm\.so|libstdc\+\+|libgcc_s|ld-linux|libcuda\.so|libresolv' | xargs -I{} cp -L {} gpu.tmp/lib/
 for c in flemisch-2b mixed-complex terzaghi kgd brazilian kgd-toughness hf-nf-90; do

@@ -10,6 +10,7 @@ tar xJf models.tar.xz && el untar
 [ "${BENCH:-1}" = 1 ] && { bin/hfdem-bench-mech --backend cuda --steps 200 --sizes 1e4,1e5,1e6,4e6
   echo; echo "explicit:"; bin/hfdem-bench-mech --backend cuda --steps 200 --sizes 1e6 --intact explicit
   echo; bin/hfdem-bench-pore --backend cuda --sizes 1e4,1e5,1e6,4e6 --steps 500
+  echo; bin/hfdem-bench-fracture --dormant 17000
   } > $OUT/bench.md 2>&1; el bench
 P=parity
 [ "${BENCH:-1}" = 1 ] && timeout 30 bin/hfdem-solve $P/kgd-full.h5 -o /tmp/kgd.h5 --backend cuda --no-progress --max-steps ${KGDSTEPS:-40000} > $OUT/kgd.log 2>&1; el "kgd rc=$?"

@@ -22,3 +22,6 @@ target_link_libraries(test_mechanics PRIVATE hfdem_solver hfdem_mesher)
 
 hfdem_test(test_coupling module test_coupling.cpp)
 target_link_libraries(test_coupling PRIVATE hfdem_solver hfdem_mesher)
+
+hfdem_test(test_fracture_implicit unit test_fracture_implicit.cpp)
+target_link_libraries(test_fracture_implicit PRIVATE hfdem_solver)

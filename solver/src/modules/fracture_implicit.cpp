@@ -12,15 +12,71 @@
 
 namespace hfdem {
 
+// The system's factorization, kept with the sequence of entries it was analysed for: while the rows and
+// columns the assembly emits repeat (most steps), each entry goes straight to its slot of the permuted
+// upper triangle and only the numeric factorization is redone.
 struct ImplicitFractureFlow::Factor {
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-  std::vector<int> outer, inner;  // the pattern ldlt was analysed for
-  Eigen::Index n = -1;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>> ldlt;
+  Eigen::SparseMatrix<double> a;  // P A P^T, upper triangle, column-major (its pattern fixed)
+  std::vector<int> rows, cols;    // the entries' sequence this was built for
+  std::vector<int> slot;          // per entry: its place in a's values, -1 for the mirrored half
+  std::vector<int> perm;          // unknown u -> row perm[u] of a (fill-reducing, AMD)
+  Eigen::VectorXd b, x;
+  int n = -1;
+  std::vector<Eigen::Triplet<double>> tr;  // this step's entries (kept: no allocation per step)
+
+  bool same(int n_, const std::vector<Eigen::Triplet<double>>& tr) const {
+    if (n_ != n || tr.size() != rows.size()) return false;
+    for (std::size_t k = 0; k < tr.size(); ++k)
+      if (tr[k].row() != rows[k] || tr[k].col() != cols[k]) return false;
+    return true;
+  }
+  void analyse(int n_, const std::vector<Eigen::Triplet<double>>& tr) {
+    n = n_;
+    rows.resize(tr.size()), cols.resize(tr.size()), slot.assign(tr.size(), -1);
+    for (std::size_t k = 0; k < tr.size(); ++k) rows[k] = tr[k].row(), cols[k] = tr[k].col();
+    Eigen::SparseMatrix<double> full(n, n);
+    full.setFromTriplets(tr.begin(), tr.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+    Eigen::AMDOrdering<int>()(full, pinv);
+    perm.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) perm[static_cast<std::size_t>(pinv.indices()[k])] = k;
+    std::vector<Eigen::Triplet<double>> up;
+    up.reserve(tr.size());
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      const int r = perm[rows[k]], c = perm[cols[k]];
+      if (r <= c) up.emplace_back(r, c, 1.0);
+    }
+    a.resize(n, n);
+    a.setFromTriplets(up.begin(), up.end());
+    a.makeCompressed();
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      const int r = perm[rows[k]], c = perm[cols[k]];
+      if (r > c) continue;
+      const int* begin = a.innerIndexPtr() + a.outerIndexPtr()[c];
+      const int* end = a.innerIndexPtr() + a.outerIndexPtr()[c + 1];
+      slot[k] = static_cast<int>(std::lower_bound(begin, end, r) - a.innerIndexPtr());
+    }
+    ldlt.analyzePattern(a);
+    b.resize(n), x.resize(n);
+  }
+  /// Factorizes the entries' values and solves for rhs into x (unknown order).
+  bool solve(const std::vector<Eigen::Triplet<double>>& tr, const Eigen::VectorXd& rhs) {
+    double* v = a.valuePtr();
+    std::fill(v, v + a.nonZeros(), 0.0);
+    for (std::size_t k = 0; k < tr.size(); ++k)
+      if (slot[k] >= 0) v[slot[k]] += tr[k].value();
+    ldlt.factorize(a);
+    if (ldlt.info() != Eigen::Success) return false;
+    for (int u = 0; u < n; ++u) b[perm[u]] = rhs[u];
+    const Eigen::VectorXd y = ldlt.solve(b);
+    for (int u = 0; u < n; ++u) x[u] = y[perm[u]];
+    return true;
+  }
 };
 
 ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus)
     : node_(m.fseg_node.begin(), m.fseg_node.end()),
-      face_pore_(m.fseg_face_pore.begin(), m.fseg_face_pore.end()),
       j_begin_(m.fjunc_begin.begin(), m.fjunc_begin.end()),
       j_node_(m.fjunc_node.begin(), m.fjunc_node.end()),
       length_(fs.length),
@@ -31,52 +87,69 @@ ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& 
       cavitated_(fs.volume.size(), 0),
       bulk_modulus_(bulk_modulus) {}
 
+void ImplicitFractureFlow::set_active(std::vector<idx> segments, std::vector<idx> nodes) {
+  aseg_ = std::move(segments);
+  anode_ = std::move(nodes);
+  active_set_ = true;
+  std::fill(uid_.begin(), uid_.end(), -1);
+}
+
 int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::vector<real>& V,
                                std::vector<real>& fluid, std::vector<real>& p, const std::vector<real>& X,
-                               const std::vector<real>& pp, std::vector<real>* ex, const std::vector<real>& G) {
+                               const std::vector<real>& fpp, std::vector<real>* ex, const std::vector<real>& G) {
   const bool with_ex = !X.empty();
+  const idx nc = static_cast<idx>(V.size()), ns = static_cast<idx>(length_.size());
+  if (!active_set_) {  // every node and segment (set_active narrows both to the conductive network)
+    aseg_.resize(static_cast<std::size_t>(ns));
+    anode_.resize(static_cast<std::size_t>(nc));
+    for (idx g = 0; g < ns; ++g) aseg_[g] = g;
+    for (idx c = 0; c < nc; ++c) anode_[c] = c;
+    active_set_ = true;
+  }
+  uid_.resize(static_cast<std::size_t>(nc), -1);
+  fluid_new_.resize(static_cast<std::size_t>(nc), 0.0);
   // Junctions: branch i to branch k through the centre (no storage), G_i G_k / sum G (junction_relax).
   auto for_junction_pairs = [&](auto f) { fracture_flow::for_junction_pairs(j_begin_, j_node_, G, f); };
   // Cavitated (known, p = 0) nodes do not lose fluid to pore suction (fracture_flow::exchange_partner).
   auto partner = [&](idx c, idx slot) {
-    return fracture_flow::exchange_partner(p[c], pp[face_pore_[slot]], cavitated_[c] != 0);
+    return fracture_flow::exchange_partner(p[c], fpp[slot], cavitated_[c] != 0);
   };
-  const idx nc = static_cast<idx>(V.size()), ns = static_cast<idx>(length_.size());
   const real K = bulk_modulus_;
-  std::vector<real> fluid_new(fluid);
-  std::vector<int> uid(nc);
+  std::vector<int>& uid = uid_;
+  std::vector<real>& fluid_new = fluid_new_;
   for (int pass = 1; pass <= 50; ++pass) {
     // Unknowns: free active nodes not cavitated. Known: fixed (their value), cavitated (0).
     int n = 0;
-    for (idx c = 0; c < nc; ++c) {
+    for (const idx c : anode_) {
       if (!fixed_[c] && V[c] > 0 && !cavitated_[c]) uid[c] = n++;
       else uid[c] = -1;
       if (fixed_[c]) p[c] = fixed_value_[c];
       else if (cavitated_[c] && V[c] > 0) p[c] = 0;
     }
     // Row i: (V_i/K) p_i + h sum_g T_g/L_g (p_i - p_j) = fluid_i - V_i + h (Q_i + gravity terms)  (eq 1-3)
-    std::vector<Eigen::Triplet<double>> tr;
-    tr.reserve(static_cast<std::size_t>(n + 4 * ns));
+    if (!factor_) factor_ = std::make_shared<Factor>();
+    std::vector<Eigen::Triplet<double>>& tr = factor_->tr;
+    tr.clear();
     Eigen::VectorXd rhs(n);
-    for (idx c = 0; c < nc; ++c)
+    for (const idx c : anode_)
       if (uid[c] >= 0) {
         tr.emplace_back(uid[c], uid[c], V[c] / K);
         rhs[uid[c]] = fluid[c] - V[c] + h * inflow_[c];
       }
     // Exchange (eq 14-17): h L / 2 (p_c - p_face) from each segment end into each face's pore node.
     if (with_ex)
-      for (idx g = 0; g < ns; ++g) {
+      for (const idx g : aseg_) {
         if (!(X[g] > 0)) continue;
         for (int end = 0; end < 2; ++end) {
           const int u = uid[node_[2 * g + end]];
           if (u < 0) continue;
           for (int f = 0; f < 2; ++f) {
             tr.emplace_back(u, u, h * X[g]);
-            rhs[u] += h * X[g] * pp[face_pore_[4 * g + 2 * f + end]];
+            rhs[u] += h * X[g] * fpp[4 * g + 2 * f + end];
           }
         }
       }
-    for (idx g = 0; g < ns; ++g) {
+    for (const idx g : aseg_) {
       if (!(T[g] > 0)) continue;
       const real cg = h * T[g] / length_[g];
       const idx a = node_[2 * g], b = node_[2 * g + 1];
@@ -103,31 +176,19 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
       else rhs[ua] += h * c * p[b];
     });
     if (n > 0) {
-      Eigen::SparseMatrix<double> A(n, n);
-      A.setFromTriplets(tr.begin(), tr.end());
-      // The ordering and symbolic factorization are kept while the pattern is unchanged (most steps).
-      if (!factor_) factor_ = std::make_shared<Factor>();
       Factor& f = *factor_;
-      const bool same = A.rows() == f.n &&
-                        std::equal(A.outerIndexPtr(), A.outerIndexPtr() + n + 1, f.outer.begin(), f.outer.end()) &&
-                        std::equal(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), f.inner.begin(), f.inner.end());
-      if (!same) {
-        f.ldlt.analyzePattern(A);
-        f.outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + n + 1);
-        f.inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
-        f.n = A.rows();
+      if (!f.same(n, tr)) {  // the ordering is kept while the pattern is unchanged (most steps)
+        f.analyse(n, tr);
         ++analyses_;
       }
-      f.ldlt.factorize(A);
-      if (f.ldlt.info() != Eigen::Success) throw Error("fracture_flow (implicit): the system could not be factorized");
-      const Eigen::VectorXd x = f.ldlt.solve(rhs);
-      for (idx c = 0; c < nc; ++c)
-        if (uid[c] >= 0) p[c] = x[uid[c]];
+      if (!f.solve(tr, rhs)) throw Error("fracture_flow (implicit): the system could not be factorized");
+      for (const idx c : anode_)
+        if (uid[c] >= 0) p[c] = f.x[uid[c]];
     }
     ++solves_;
     // Fluid of the known nodes from the fluxes; the active set changes where a sign is wrong.
-    for (idx c = 0; c < nc; ++c) fluid_new[c] = (uid[c] < 0 && !fixed_[c] && V[c] > 0) ? fluid[c] + h * inflow_[c] : 0;
-    for (idx g = 0; g < ns; ++g) {
+    for (const idx c : anode_) fluid_new[c] = (uid[c] < 0 && !fixed_[c] && V[c] > 0) ? fluid[c] + h * inflow_[c] : 0;
+    for (const idx g : aseg_) {
       if (!(T[g] > 0)) continue;
       const idx a = node_[2 * g], b = node_[2 * g + 1];
       const real q = h * T[g] * (p[a] - p[b] + head_drop_[g]) / length_[g];
@@ -135,7 +196,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
       fluid_new[b] += q;
     }
     if (with_ex)
-      for (idx g = 0; g < ns; ++g)
+      for (const idx g : aseg_)
         for (int end = 0; end < 2; ++end) {
           const idx c = node_[2 * g + end];
           if (!(X[g] > 0) || !(V[c] > 0)) continue;
@@ -143,7 +204,7 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
         }
     for_junction_pairs([&](idx a, idx b, real c) { fluid_new[a] += h * c * (p[b] - p[a]); });
     bool changed = false;
-    for (idx c = 0; c < nc; ++c) {
+    for (const idx c : anode_) {
       if (fixed_[c] || !(V[c] > 0)) continue;
       if (uid[c] >= 0 && p[c] < 0) {
         cavitated_[c] = 1;
@@ -154,16 +215,17 @@ int ImplicitFractureFlow::step(real h, const std::vector<real>& T, const std::ve
       }
     }
     if (!changed) {
-      for (idx c = 0; c < nc; ++c) {
+      for (const idx c : anode_) {
         if (fixed_[c]) fluid[c] = V[c] * (1 + fixed_value_[c] / K);
         else if (!(V[c] > 0)) continue;
         else if (uid[c] >= 0) fluid[c] = V[c] * (1 + p[c] / K);
         else fluid[c] = fluid_new[c];
       }
       if (ex) {  // the exchange fluxes the pore nodes take, slot 4g + 2f + end (segment_fluxes' layout)
-        ex->assign(4 * static_cast<std::size_t>(ns), 0.0);
+        ex->resize(4 * static_cast<std::size_t>(ns), 0.0);
+        for (const idx g : aseg_) std::fill_n(ex->begin() + 4 * g, 4, 0.0);
         if (with_ex)
-          for (idx g = 0; g < ns; ++g)
+          for (const idx g : aseg_)
             for (int end = 0; end < 2; ++end) {
               const idx c = node_[2 * g + end];
               if (!(X[g] > 0) || !(V[c] > 0)) continue;
