@@ -552,10 +552,11 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
       if (t.has("intact_penalty")) t.fail("intact_penalty", "is for intact_joints = \"implicit\"");
       p.intact_penalty = 0;
     }
-    const std::string wall = t.string("fluid_wall", "explicit");
-    if (wall != "explicit" && wall != "implicit")
-      t.fail("fluid_wall", "expected \"explicit\" or \"implicit\" (got \"" + wall + "\")");
-    p.fluid_wall_implicit = wall == "implicit";
+    // "auto" (default): implicit walls where they apply (fracture flow, implicit intact joints)
+    const std::string wall = t.string("fluid_wall", "auto");
+    if (wall != "explicit" && wall != "implicit" && wall != "auto")
+      t.fail("fluid_wall", "expected \"auto\", \"explicit\" or \"implicit\" (got \"" + wall + "\")");
+    p.fluid_wall_implicit = wall == "implicit" || (wall == "auto" && p.physics.fracture_flow && p.intact_penalty != 0);
     if (p.fluid_wall_implicit && !p.physics.fracture_flow)
       t.fail("fluid_wall", "\"implicit\" is for fracture_flow coupled to mechanics");
     if (p.fluid_wall_implicit && p.intact_penalty == 0)

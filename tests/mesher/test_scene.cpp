@@ -386,6 +386,12 @@ TEST(SceneMechanics, FluidWallIsCheckedAndNeedsFractureFlowAndTheImplicitIntactJ
   EXPECT_THAT(error_of(mech("[mechanics]\nfluid_wall = \"implicit\"\n")),
               HasSubstr("mechanics.fluid_wall: \"implicit\" is for fracture_flow"));
   EXPECT_FALSE(parse_scene(mech(), kFile).params.fluid_wall_implicit);
+  // "auto", the default: implicit walls wherever they apply, the explicit ones elsewhere
+  const std::string fluid = "fracture_flow = true\n[fluid]\nviscosity = 1e-3\n";
+  EXPECT_TRUE(parse_scene(mech(fluid), kFile).params.fluid_wall_implicit);
+  EXPECT_FALSE(parse_scene(mech(fluid + "[mechanics]\nintact_joints = \"explicit\"\n"), kFile).params.fluid_wall_implicit);
+  EXPECT_FALSE(parse_scene(mech(fluid + "[mechanics]\nfluid_wall = \"explicit\"\n"), kFile).params.fluid_wall_implicit);
+  EXPECT_TRUE(parse_scene(mech(fluid + "[mechanics]\nfluid_wall = \"auto\"\n"), kFile).params.fluid_wall_implicit);
 }
 
 TEST(SceneMechanics, GrowthAnywhereNeedsFluidDrivenGrowthAndRefineBoxesAreChecked) {

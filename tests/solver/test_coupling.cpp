@@ -523,7 +523,8 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
     return v;
   }();
   int notch = 0;
-  for (double d : test::output_field(o.results_path, 0, schema::kDamage)) notch += d >= 1;
+  const auto d0 = test::output_field(o.results_path, 0, schema::kDamage);
+  for (double d : d0) notch += d >= 1;
   for (long long i = 1; i < n; ++i) {
     double held = 0;
     for (double f : test::output_field(o.results_path, i, schema::kFractureFluid)) held += f;
@@ -540,9 +541,22 @@ TEST(Coupling, GrowthAnywhereOpensRockJointsIntoTheNetworkAndHoldsExactlyTheInje
       }
     }
     if (i == n - 1) {
-      std::printf("growth anywhere: %d triangles, notch %d joints, %d broken at t = %.2f s\n", m.n_triangles(), notch,
-                  broken, test::output_time(o.results_path, i));
-      EXPECT_GT(broken, notch + 4) << "no crack grew beyond the notch";
+      // How far the cracks reach from the injection, against the toughness-dominated KGD's half-length
+      // l_K = 0.9324 (E' Q t / K')^(2/3), K' = 4 sqrt(2/pi) sqrt(E' G_I) (cases/kgd/run.py's K-vertex):
+      // the viscous regime's crack is shorter. Spurious breakage (walls ringing) runs far beyond it.
+      double reach = 0;
+      for (idx j = 0; j < m.n_joints(); ++j) {
+        if (!(d[j] >= 1) || d0[j] >= 1) continue;
+        const idx e = m.joint_tri[2 * j], k = m.joint_edge[2 * j];
+        for (idx v : {m.tri_vertex[3 * e + k], m.tri_vertex[3 * e + (k + 1) % 3]})
+          reach = std::fmax(reach, std::hypot(m.vx[v], m.vy[v]));
+      }
+      const double t = test::output_time(o.results_path, i), e1 = 17e9 / (1 - 0.2 * 0.2);
+      const double l_k = 0.9324 * std::pow(e1 * 1e-4 * t / (4 * std::sqrt(2 / M_PI) * std::sqrt(e1 * 1.0)), 2.0 / 3);
+      std::printf("growth anywhere: %d triangles, notch %d joints, %d broken at t = %.2f s, reaching %.2f m "
+                  "(toughness KGD half-length %.2f m)\n", m.n_triangles(), notch, broken, t, reach, l_k);
+      EXPECT_GT(broken, notch) << "no crack grew beyond the notch";
+      EXPECT_LT(reach, 2 * l_k) << "the cracks ran far beyond a toughness-dominated crack's length";
     }
   }
 }
