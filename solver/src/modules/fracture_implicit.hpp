@@ -103,7 +103,7 @@ void unpack(B, Span<const idx> anode, Span<const idx> aseg, Span<const real> buf
 }
 
 /// A fingerprint of the active segments (T > 0, or exchange > 0 with pore flow): sum of g + 1 over them.
-/// Segments only join the network, so a change of the sum is a change of the set.
+/// Segments only join the network, so any change of the set changes the sum.
 template <class B>
 real fingerprint(B b, Span<const real> T, Span<const real> X) {
   const bool with_x = X.size > 0;
