@@ -15,7 +15,6 @@
 
 using namespace hfdem;
 
-
 int main(int argc, char** argv) {
   std::string sizes = "100,561,2000";
   long steps = 2000;
@@ -40,9 +39,8 @@ int main(int argc, char** argv) {
       test::Chain c = test::make_chain(n, dormant);
       ImplicitFractureFlow s(c.m, c.fs, 2.2e9);
       if (narrow) {
-        std::vector<idx> segs(n - 1), nodes(n);
-        for (int g = 0; g < n - 1; ++g) segs[g] = g;
-        for (int k = 0; k < n; ++k) nodes[k] = k;
+        std::vector<idx> segs, nodes;
+        active_network(c.m.fseg_node, c.T, {}, c.fs.fixed, segs, nodes);
         s.set_active(segs, nodes);
       }
       s.step(1.3e-5, c.T, c.V, c.fluid, c.p);  // the first step orders the system

@@ -14,14 +14,7 @@ constexpr real kK = 2.2e9, kH = 1.3e-5;
 
 void narrow(ImplicitFractureFlow& s, const test::Chain& c) {
   std::vector<idx> segs, nodes;
-  std::vector<char> on(c.V.size(), 0);
-  for (std::size_t g = 0; g < c.T.size(); ++g)
-    if (c.T[g] > 0) {
-      segs.push_back(static_cast<idx>(g));
-      on[c.m.fseg_node[2 * g]] = on[c.m.fseg_node[2 * g + 1]] = 1;
-    }
-  for (std::size_t k = 0; k < on.size(); ++k)
-    if (on[k]) nodes.push_back(static_cast<idx>(k));
+  active_network(c.m.fseg_node, c.T, {}, c.fs.fixed, segs, nodes);
   s.set_active(segs, nodes);
 }
 

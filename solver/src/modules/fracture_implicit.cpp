@@ -87,6 +87,20 @@ ImplicitFractureFlow::ImplicitFractureFlow(const Model& m, const FractureSetup& 
       cavitated_(fs.volume.size(), 0),
       bulk_modulus_(bulk_modulus) {}
 
+void active_network(const std::vector<idx>& seg_node, const std::vector<real>& T, const std::vector<real>& X,
+                    const std::vector<std::int8_t>& fixed, std::vector<idx>& segments, std::vector<idx>& nodes) {
+  std::vector<std::int8_t> on(fixed.size(), 0);
+  segments.clear();
+  for (std::size_t g = 0; g < T.size(); ++g)
+    if (T[g] > 0 || (!X.empty() && X[g] > 0)) {
+      segments.push_back(static_cast<idx>(g));
+      on[seg_node[2 * g]] = on[seg_node[2 * g + 1]] = 1;
+    }
+  nodes.clear();
+  for (std::size_t c = 0; c < on.size(); ++c)
+    if (on[c] || fixed[c]) nodes.push_back(static_cast<idx>(c));
+}
+
 void ImplicitFractureFlow::set_active(std::vector<idx> segments, std::vector<idx> nodes) {
   aseg_ = std::move(segments);
   anode_ = std::move(nodes);

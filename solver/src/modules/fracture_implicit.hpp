@@ -15,6 +15,11 @@
 
 namespace hfdem {
 
+/// The active network (ImplicitFractureFlow::set_active): the segments with T > 0 (or exchange > 0, when
+/// X is given) and, both ascending, their end nodes and the fixed nodes. `seg_node`: 2 per segment.
+void active_network(const std::vector<idx>& seg_node, const std::vector<real>& T, const std::vector<real>& X,
+                    const std::vector<std::int8_t>& fixed, std::vector<idx>& segments, std::vector<idx>& nodes);
+
 class ImplicitFractureFlow {
  public:
   ImplicitFractureFlow(const Model& m, const FractureSetup& fs, real bulk_modulus);
@@ -188,16 +193,7 @@ class FractureImplicitModule final : public FractureFlowModule<B> {
     auto& fr = this->fr_;
     const std::vector<real> T = fr.transmissivity.download();  // transfer: on network changes only
     const std::vector<real> X = pore_state_ ? fr.exchange.download() : std::vector<real>{};
-    std::vector<std::int8_t> on(fluid_.size(), 0);
-    aseg_.clear();
-    for (std::size_t g = 0; g < T.size(); ++g)
-      if (T[g] > 0 || (!X.empty() && X[g] > 0)) {
-        aseg_.push_back(static_cast<idx>(g));
-        on[node_[2 * g]] = on[node_[2 * g + 1]] = 1;
-      }
-    anode_.clear();
-    for (std::size_t c = 0; c < on.size(); ++c)
-      if (on[c] || fixed_[c]) anode_.push_back(static_cast<idx>(c));
+    active_network(node_, T, X, fixed_, aseg_, anode_);
     aseg_d_ = Array<idx, B>("fracture_flow", aseg_);
     anode_d_ = Array<idx, B>("fracture_flow", anode_);
     const std::size_t na = anode_.size(), sa = aseg_.size(), nb = this->junctions_ ? fr.j_conductance.size() : 0;
