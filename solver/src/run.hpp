@@ -46,6 +46,16 @@ void timed(B b, Module<B>& md, bool sync, F&& phase) {
 }
 }  // namespace detail
 
+/// The step from t toward `target` (an output time or time.end) at the stable step dt: the whole rest
+/// when it is within dt, half of it when within 2 dt, so no step is shorter than dt / 2. A short step
+/// after a full one lets the fracture pressure build at walls that barely move, and the next full step
+/// applies it: a fluid-driven run blew up at outputs 1.01 dt apart (tests/solver/test_restart.cpp).
+inline double step_toward(double dt, double t, double target) {
+  const double left = target - t;
+  if (left <= dt * (1 + 1e-9)) return left;
+  return left < 2 * dt ? 0.5 * left : dt;
+}
+
 /// The modules the scene switches on, listed in the order each step advances them. Adding a module:
 /// build it here and put it in the list.
 template <class B>
@@ -160,7 +170,7 @@ void march(Run<B>& r) {
   bool wrote_last = true;
   try {
     while (t < t_end - eps) {
-      const double h = std::fmin(r.dt, std::fmin(next_out, t_end) - t);
+      const double h = step_toward(r.dt, t, std::fmin(next_out, t_end));
       const real factor = r.local ? p.dt_safety * h / r.dt : h;  // local: fraction of each node's own step
       local_span += factor;
       step(r.b, r.mods, StepInfo{t, h, factor, rep.steps});

@@ -649,3 +649,31 @@ TEST(Coupling, ImplicitFluidWallsFillAClosedCrackWithoutRinging) {
     }
   }
 }
+
+TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFiniteAndBalanced) {
+  // The closed crack fed at 0.1 m^2/s (the stability suite's injection x 100), 400 stable steps with one
+  // output every 1.01 of them. Each output used to leave a step of 0.01 dt: the pressure built at walls that barely
+  // moved (5 GPa) and the next full step pushed them with it, to a non-finite velocity at step 6. And the
+  // injection added after the implicit walls' solve met unmoved walls every step: the energy balance read
+  // 84 %. Now the steps toward an output are at least dt / 2 and the walls make room for the step's
+  // injection: the run ends, its balance within 1 %.
+  std::string scene = closed_crack_scene("implicit");
+  scene.replace(scene.find("rate = 1e-6"), 11, "rate = 0.1");
+  const std::string dir = test::temp_dir();
+  RunOptions one = test::written_model(test::model_from_scene(scene), dir);
+  one.max_steps = 1;
+  run_cpu(test::model_from_scene(scene), one);
+  const double dt = test::summary_value(one.results_path, "dt");
+  ASSERT_GT(dt, 0.0);
+  const auto at = scene.find("end = 0.004");
+  char times[120];
+  std::snprintf(times, sizeof times, "end = %.17g\noutput_interval = %.17g\n", 400 * dt, 1.01 * dt);
+  scene.replace(at, scene.size() - at, times);
+  const Model m = test::model_from_scene(scene);
+  const RunOptions o = test::written_model(m, test::temp_dir());
+  ASSERT_NO_THROW(run_cpu(m, o));
+  const double balance = test::summary_value(o.results_path, "energy_balance_error");
+  std::printf("injection x 100, outputs 1.01 dt apart: %.0f steps, energy balance %.3g %%\n",
+              test::summary_value(o.results_path, "steps"), 100 * balance);
+  EXPECT_LT(balance, 0.01);
+}

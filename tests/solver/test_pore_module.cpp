@@ -260,3 +260,26 @@ TEST(PoreFlowModule, CudaMatchesCpu) {
               cuda_device_name());
   EXPECT_LT(worst, 1e-9);
 }
+
+TEST(RunLoop, StepsTowardAnOutputAreNeverShorterThanHalfTheStableStepAndLandOnIt) {
+  // The run loop's steps toward each output time (run.hpp, step_toward): for outputs at 0.3 to 7.7 stable
+  // steps apart, every step lies in [dt / 2, dt] (or is the whole gap, when the gap is below dt) and the
+  // steps end exactly on the output.
+  const double dt = 2.570564328671177e-06;
+  for (double gap : {0.3, 0.99, 1.0, 1.0000000001, 1.01, 1.5, 1.99, 2.0, 2.01, 7.7}) {
+    double t = 0.25, shortest = INFINITY;
+    const double target = t + gap * dt;
+    int n = 0;
+    while (t < target && n < 100) {
+      const double h = step_toward(dt, t, target);
+      ASSERT_GT(h, 0.0);
+      ASSERT_LE(h, dt * (1 + 1e-9));
+      shortest = std::fmin(shortest, h);
+      t += h;
+      ++n;
+    }
+    EXPECT_NEAR(t, target, 1e-12 * target) << "gap " << gap;
+    EXPECT_GE(shortest, std::fmin(gap, 0.5) * dt * (1 - 1e-9)) << "gap " << gap;
+    EXPECT_EQ(n, static_cast<int>(std::ceil(gap - 1e-9))) << "gap " << gap << ": as many steps as before";
+  }
+}
