@@ -88,11 +88,11 @@ SCENES = [
                                                 size=0.5), False, 900, False),
 ]
 
-# Scenes whose every energy term the balance accounts for: loads, constraints, damping, joints and contact
-# of the solid alone. Not the fluid-driven ones: their walls ring against the fluid's explicit wall spring
-# (omega dt ~ 15) at the step's own frequency, where the step-start power of the damping and the joints is
-# not the central-difference work (docs/robustness.md).
-BALANCED = {"joint-penalty-1e4", "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures",
+# Scenes whose balance is checked: every one but the water-filled crack. Its fluid does 3.5 mJ/m of work
+# while its closed notch's contacts let go of 97 mJ/m and its implicit intact springs' step-start work
+# (docs/numerics.md) is off by 1e-4 J/m, 2.3 % of the fluid's; it reports its error and is not checked.
+BALANCED = {"injection-rate-x100", "injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4",
+            "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures",
             "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load",
             "long-run-1e7-steps-undamped"}
 BALANCE_TOLERANCE = 0.01

@@ -185,7 +185,7 @@ template <class B>
 void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage, Span<const idx> end_node,
            Span<const real> dp, Span<const idx> fan_root, Span<const real> fan_mass, Span<real> x, Span<real> y,
            Span<real> vx, Span<real> vy, Span<const idx> bc, Span<const std::int8_t> fix, real dt,
-           Span<real> energy = {}, Span<real> work = {}) {
+           Span<real> energy = {}, Span<real> work = {}, Span<const real> rate = {}) {
   const joints::VertexView v = w.v;
   forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
     const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
@@ -193,6 +193,7 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
     real fx[joints::kMaxFan], fy[joints::kMaxFan];
     for (idx p = 0; p < n; ++p) fx[p] = fy[p] = 0;
     bool any = false;
+    real wk = 0;  // the work of dp: as joints::forces takes p^n's, so the two sum to p^(n+1)'s
     auto local_root = [&](int l) {
       const idx root = fan_root[v.corner[c0 + l]];
       for (idx p = 0; p < n; ++p)
@@ -212,7 +213,8 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const int ra = local_root(la), rb = local_root(lb);
       fx[ra] -= f * nx, fy[ra] -= f * ny;
       fx[rb] += f * nx, fy[rb] += f * ny;
-      if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the applied force, for the next trapezoid
+      if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the force applied this step
+      if (rate.size > 0) wk += dt * f * rate[code];  // on the end's opening rate at the step's start
       any = true;
     };
     for (idx q = v.end_begin[i]; q < v.end_begin[i + 1]; ++q) take(v.end[q], v.end_local[2 * q], v.end_local[2 * q + 1]);
@@ -220,17 +222,12 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       for (idx q = w.fend_begin[i]; q < w.fend_begin[i + 1]; ++q)
         take(w.fend[q], w.fend_local[2 * q], w.fend_local[2 * q + 1]);
     if (!any) return;
-    real wk = 0;
     for (idx p = 0; p < n; ++p) {
       const idx c = v.corner[c0 + p];
       const int r = local_root(static_cast<int>(p));
       const real m = fan_mass[c];
       const idx row = bc[c / 3];
       const std::int8_t f = row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
-      if (r == static_cast<int>(p)) {  // the fan's force on its move: half now, half in the next trapezoid
-        const real ux = (f & 1) ? 0.0 : vx[c] + dt * fx[r] / m, uy = (f & 2) ? 0.0 : vy[c] + dt * fy[r] / m;
-        wk += 0.5 * dt * (fx[r] * ux + fy[r] * uy);
-      }
       if (!(f & 1)) {
         vx[c] += dt * fx[r] / m;
         x[c] += dt * dt * fx[r] / m;

@@ -136,13 +136,14 @@ struct FluidLoad {
 };
 
 /// With `energy` (4 per joint), adds the step's fluid work on the walls (eq 23-24) and the viscous
-/// dissipation of the explicit joints, at the step's start velocities; the wall pressure's work by the
-/// trapezoid rule over the step's pressure and the last step's (kept in slots 2-3: the fluid is stiff
-/// against the walls, docs/numerics.md, energy balance).
+/// dissipation of the explicit joints, at the step's start velocities. The wall pressure's work: with
+/// `wall_rate` (implicit fluid walls) at the step's start rate, kept per end for the wall solve's share;
+/// without, explicit walls, by the trapezoid rule over the step's pressure and the last step's (kept in
+/// slots 2-3: the fluid is stiff against the walls; docs/numerics.md, energy balance).
 template <class B>
 void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const real> vx, Span<const real> vy,
             Span<const JointMaterial> table, Loading ld, real t, real dt, Span<real> force, FluidLoad fluid = {},
-            Span<real> energy = {}) {
+            Span<real> energy = {}, Span<real> wall_rate = {}) {
   forall(B{}, j.count, HFDEM_LAMBDA(idx k) {
     const idx a0 = j.corner[4 * k], a1 = j.corner[4 * k + 1], b0 = j.corner[4 * k + 2], b1 = j.corner[4 * k + 3];
     // Mid-line of the two faces: tangent t from end 0 (a0, b1) to end 1 (a1, b0), normal n into side 1.
@@ -267,8 +268,11 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
         const idx c0 = na[i], c1 = nb[i];
         if (wet) {
           const real f = pf[i] * half, f_prev = energy[4 * k + 2 + i];
-          w_fluid += 0.5 * (f + f_prev) * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
+          // implicit walls: p^n now and the wall solve's dp (fluid_wall::apply) on the same start rate
+          const real pw = wall_rate.size > 0 ? f : 0.5 * (f + f_prev);
+          w_fluid += pw * in[i].rn + drag * ((vx[c0] + vx[c1]) * tx + (vy[c0] + vy[c1]) * ty);
           energy[4 * k + 2 + i] = f;
+          if (wall_rate.size > 0) wall_rate[2 * k + i] = in[i].rn;
         }
         if (released) w_visc += half * vis * (in[i].rn * in[i].rn + in[i].rt * in[i].rt);
       }
@@ -308,7 +312,9 @@ real fluid_wall_omega2(B b, JointView j, FluidLoad fluid, Span<const real> mass,
   });
 }
 
-/// Elastic energy held by the joints (penalty springs, both ends) [J/m].
+/// Elastic energy held by the joints (penalty springs, both ends) [J/m], from the in-situ state as the
+/// triangles' (mechanics::stored_energy): (s^2 - s0^2) / 2k per component, the work of the traction s
+/// (in-situ part s0 included, as joint_forces sums it) on the way back to s0 along the spring.
 template <class B>
 real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Span<const JointMaterial> table,
                     Loading ld) {
@@ -322,11 +328,13 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
     const bool intact_imp = imp && j.damage[k] == 0;
     const real kn = (intact_imp ? ld.intact_penalty : ld.penalty) * ld.young / j.length0[k];
     const LawParams p{kn, kn, 0};
+    const real sn0 = nx * (ld.sxx0 * nx + ld.sxy0 * ny) + ny * (ld.sxy0 * nx + ld.syy0 * ny);
+    const real tau0 = tx * (ld.sxx0 * nx + ld.sxy0 * ny) + ty * (ld.sxy0 * nx + ld.syy0 * ny);
     const idx na[2] = {a0, a1}, nb[2] = {b1, b0};
     real e = 0;
     for (int i = 0; i < 2; ++i) {
       const real gx = x[nb[i]] - x[na[i]], gy = y[nb[i]] - y[na[i]];
-      EndInput in{gx * nx + gy * ny, gx * tx + gy * ty, 0, 0, 0, 0};
+      EndInput in{gx * nx + gy * ny, gx * tx + gy * ty, 0, 0, sn0, tau0};
       if (imp && !intact_imp) {
         in.dn -= j.shift[4 * k + 2 * i];
         in.dt -= j.shift[4 * k + 2 * i + 1];
@@ -338,7 +346,7 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
       } else {
         intact_traction(in, p, mat, j.damage[k], sn, tau);
       }
-      e += 0.25 * len * (sn * sn + tau * tau) / kn;
+      e += 0.25 * len * (sn * sn + tau * tau - sn0 * sn0 - tau0 * tau0) / kn;
     }
     return e;
   });

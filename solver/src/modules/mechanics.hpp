@@ -126,7 +126,7 @@ template <class B, class AfterStep = void (*)(real)>
 void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
                 real mass_damping, real t, real h, AfterStep after = [](real) {}) {
   joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
-                 su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span());
+                 su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span(), me.wall_rate.span());
   if (me.c_node.size() > 0)
     contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
                     su.contact_params, h, me.c_work.span());
