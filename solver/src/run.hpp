@@ -47,9 +47,10 @@ void timed(B b, Module<B>& md, bool sync, F&& phase) {
 }  // namespace detail
 
 /// The step from t toward `target` (an output time or time.end) at the stable step dt: the whole rest
-/// when it is within dt, half of it when within 2 dt, so no step is shorter than dt / 2. A short step
-/// after a full one lets the fracture pressure build at walls that barely move, and the next full step
-/// applies it: a fluid-driven run blew up at outputs 1.01 dt apart (tests/solver/test_restart.cpp).
+/// when it is within dt, half of it when within 2 dt, so no step before a full one is shorter than dt / 2
+/// (but where the targets themselves are closer). A short step followed by a full one lets the fracture
+/// pressure build at walls that barely move and then pushes them with it: a fluid-driven run blew up at
+/// outputs 1.01 dt apart (Coupling.FastInjectionIntoAClosedCrack…, tests/solver/test_coupling.cpp).
 inline double step_toward(double dt, double t, double target) {
   const double left = target - t;
   if (left <= dt * (1 + 1e-9)) return left;

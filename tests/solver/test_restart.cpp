@@ -156,3 +156,27 @@ TEST(Restart, ReleasedImplicitJointsContinueBitwiseFromTheirShifts) {
                         schema::kEnergyState})
     EXPECT_EQ(last(r.continued.results_path, f), last(r.whole.results_path, f)) << f;
 }
+
+TEST(Restart, ImplicitFluidWallsContinueBitwiseWithTheirEnergySums) {
+  // A closed crack fed under 5 MPa (the stability suite's water-filled crack, 1 ms), stopped between two
+  // checks: the wall solve's work summed since the last check (per vertex) must go with the stop, or the
+  // continued run's fluid work and energy balance differ from the unbroken run's.
+  const char* scene =
+      "[domain]\nrectangle = [-6.0, -6.0, 6.0, 6.0]\n[mesh]\nsize = 1.0\nfracture_size = 0.1\n"
+      "[physics]\nfracture_flow = true\nmechanics = true\nfracturing = true\n"
+      "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-3\nbulk_modulus = 2.2e9\n"
+      "[rock]\ndensity = 2700.0\nyoung_modulus = 17.0e9\npoisson_ratio = 0.2\ntensile_strength = 5.0e6\n"
+      "cohesion = 2.0e7\nfracture_energy_I = 1000.0\nfracture_energy_II = 1.0e4\n"
+      "[in_situ_stress]\nx = 5e6\ny = 5e6\n"
+      "[[fracture_path]]\nfrom = [-2.0, 0.0]\nto = [2.0, 0.0]\ntensile_strength = 0.5e6\nfracture_energy_I = 1.0\n"
+      "aperture = 1e-6\n[[injection]]\nat = [0.0, 0.0]\nrate = 1e-3\n"
+      "[[boundary]]\nside = \"left\"\nfix_x = true\n[[boundary]]\nside = \"right\"\nfix_x = true\n"
+      "[[boundary]]\nside = \"top\"\nfix_y = true\n[[boundary]]\nside = \"bottom\"\nfix_y = true\n"
+      "[time]\nfracture_flow = \"implicit\"\nend = 0.001\noutput_interval = 0.0004\n";
+  const Model m = test::model_from_scene(scene);
+  ASSERT_TRUE(m.params.fluid_wall_implicit);
+  const Runs r = run_three_ways(m, 2);
+  for (const char* f : {schema::kDisplacementX, schema::kFracturePressure, schema::kFractureFluid,
+                        schema::kEnergyState})
+    EXPECT_EQ(last(r.continued.results_path, f), last(r.whole.results_path, f)) << f;
+}

@@ -6,9 +6,9 @@ passes when the run either
   - completes with every summary number finite and no joint broken where the scene says none may break, or
   - stops with one error line that names where (a position) and when (t = ...) it failed.
 It fails when a tool crashes, hangs past its time limit, writes NaN into its summary, or stops with a
-message that does not say where and when. A completed scene whose every energy term the solid's balance
-accounts for (BALANCED below; docs/robustness.md) also fails when its energy balance error exceeds 1 %;
-the others report theirs. The table goes to stdout and OUT/stability.csv.
+message that does not say where and when. A completed scene whose balance is checked (BALANCED below,
+all but the water-filled crack; docs/robustness.md) also fails when its energy balance error exceeds
+1 %; the others report theirs. The table goes to stdout and OUT/stability.csv.
 """
 import argparse, csv, math, os, random, re, subprocess, sys, time
 
@@ -90,7 +90,8 @@ SCENES = [
 
 # Scenes whose balance is checked: every one but the water-filled crack. Its fluid does 3.5 mJ/m of work
 # while its closed notch's contacts let go of 97 mJ/m and its implicit intact springs' step-start work
-# (docs/numerics.md) is off by 1e-4 J/m, 2.3 % of the fluid's; it reports its error and is not checked.
+# (docs/numerics.md) is off their elastic energy by 1.3e-4 J/m: the error reads 2.3 %. It is reported,
+# not checked.
 BALANCED = {"injection-rate-x100", "injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4",
             "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures",
             "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load",

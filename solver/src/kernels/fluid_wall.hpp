@@ -214,7 +214,14 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       fx[ra] -= f * nx, fy[ra] -= f * ny;
       fx[rb] += f * nx, fy[rb] += f * ny;
       if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the force applied this step
-      if (rate.size > 0) wk += dt * f * rate[code];  // on the end's opening rate at the step's start
+      if (rate.size > 0) {  // on the end's opening rate at the step's start, less its constrained part
+        auto held = [&](idx c) {  // the velocity a constraint holds, along n
+          const idx row = bc[c / 3];
+          const std::int8_t fc = row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
+          return ((fc & 1) ? vx[c] * nx : 0.0) + ((fc & 2) ? vy[c] * ny : 0.0);
+        };
+        wk += dt * f * (rate[code] - held(v.corner[c0 + lb]) + held(v.corner[c0 + la]));
+      }
       any = true;
     };
     for (idx q = v.end_begin[i]; q < v.end_begin[i + 1]; ++q) take(v.end[q], v.end_local[2 * q], v.end_local[2 * q + 1]);

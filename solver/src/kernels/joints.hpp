@@ -314,7 +314,7 @@ real fluid_wall_omega2(B b, JointView j, FluidLoad fluid, Span<const real> mass,
 
 /// Elastic energy held by the joints (penalty springs, both ends) [J/m], from the in-situ state as the
 /// triangles' (mechanics::stored_energy): (s^2 - s0^2) / 2k per component, the work of the traction s
-/// (in-situ part s0 included, as joint_forces sums it) on the way back to s0 along the spring.
+/// (in-situ part s0 included, as `forces` sums it into j.work) on the way back to s0 along the spring.
 template <class B>
 real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Span<const JointMaterial> table,
                     Loading ld) {

@@ -222,10 +222,13 @@ class MechanicsModule final : public Module<B> {
         me_.t_dissipated.upload(std::vector<real>(v.begin(), v.begin() + ne));
         me_.b_work.upload(std::vector<real>(v.begin() + ne, v.begin() + ne + nb));
         if (np > 0) me_.t_pore.upload(std::vector<real>(v.begin() + ne + nb, v.end()));
-        const std::size_t nj4 = me_.j_energy.size(), nv = me_.v_work.size();
-        const auto& u = r.get(schema::kEnergyJoints, nj4 + nv);
+        const std::size_t nj4 = me_.j_energy.size(), nv = me_.v_work.size(), nw = me_.wall_work.size();
+        auto f = r.fields.find(schema::kEnergyJoints);  // the walls' part: absent before 2026-12-18
+        const bool walls = nw > 0 && f != r.fields.end() && f->second.size() == nj4 + nv + nw;
+        const auto& u = r.get(schema::kEnergyJoints, nj4 + nv + (walls ? nw : 0));
         me_.j_energy.upload(std::vector<real>(u.begin(), u.begin() + nj4));
-        if (nv > 0) me_.v_work.upload(std::vector<real>(u.begin() + nj4, u.end()));
+        if (nv > 0) me_.v_work.upload(std::vector<real>(u.begin() + nj4, u.begin() + nj4 + nv));
+        if (walls) me_.wall_work.upload(std::vector<real>(u.begin() + nj4 + nv, u.end()));
         pending_ = r.fields.count(schema::kEnergyTriangles) > 0;
       }
     }
@@ -297,8 +300,10 @@ class MechanicsModule final : public Module<B> {
       }
       f[schema::kEnergyTriangles] = std::move(v);
       std::vector<double> u = me_.j_energy.download();
-      const auto vw = me_.v_work.download();
-      u.insert(u.end(), vw.begin(), vw.end());
+      for (const Array<real, B>* a : {&me_.v_work, &me_.wall_work}) {
+        const auto w = a->download();
+        u.insert(u.end(), w.begin(), w.end());
+      }
       f[schema::kEnergyJoints] = std::move(u);
     }
     f[schema::kEnergyState] = en_.pack();
