@@ -4,7 +4,7 @@
 // p V(p) = K_w (F - V(p)), V(p) its room from the openings at its own vertex (fracture_volume_nodal) after
 // the walls take the change dp: the corners tied by intact joints at a vertex (a fan) move as one body of
 // their summed mass, so dp moves each fan by dt^2 / M sum (+-L/2 n) dp. Backward Euler for the fluid's
-// spring; the fans' own springs are left alone. The node's fluid includes this step's injection.
+// spring; the fans' own springs are left alone.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -78,7 +78,6 @@ struct NodeInput {
   Span<const idx> fan_root;        // per corner (-1: not moved)
   Span<const idx> bc;              // per triangle: boundary row or -1
   Span<const std::int8_t> fix;     // 3 per boundary row
-  Span<const real> inflow = {};    // per node: injection [m^2/s] the flow adds this step
 };
 
 /// The change dp per node that makes its pressure consistent with its room once the fans have moved.
@@ -140,9 +139,7 @@ void pressure_change(B, NodeInput in, Span<const real> x, Span<const real> y, re
       r[e] = dt * dt * ((gbx - gax) * nx[e] + (gby - gay) * ny[e]);
       if (!(r[e] > 0)) r[e] = 0;
     }
-    // The walls make room for this step's injection too: added after them, it would meet walls that did not
-    // move, and the next step would push them with the pressure of the unmoved walls (K q dt / V).
-    const real p0 = in.pressure[c], F = in.fluid[c] + (in.inflow.size > 0 ? dt * in.inflow[c] : 0), K = bulk_modulus;
+    const real p0 = in.pressure[c], F = in.fluid[c], K = bulk_modulus;
     auto room = [&](real p, real& dv) {
       real v = 0;
       dv = 0;

@@ -81,8 +81,7 @@ class FractureSolidCoupling final : public Module<B> {
     const fluid_wall::NodeInput in{fr_.link(me_.j_damage.cspan()), fr_.length.cspan(), fr_.seg_begin.cspan(),
                                    fr_.seg.cspan(),    me_.j_end_fnode.cspan(), fr_.fixed.cspan(),
                                    fr_.fluid.cspan(),  fr_.pressure.cspan(),    fan_mass_.cspan(),
-                                   fan_root_.cspan(),  me_.bc.cspan(),          me_.b_fix.cspan(),
-                                   fr_.inflow.cspan()};
+                                   fan_root_.cspan(),  me_.bc.cspan(),          me_.b_fix.cspan()};
     fluid_wall::pressure_change(b_, in, me_.x.cspan(), me_.y.cspan(), fr_.bulk_modulus, h, dp_.span());
     fluid_wall::apply(b_, wv, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.j_end_fnode.cspan(), dp_.cspan(),
                       fan_root_.cspan(), fan_mass_.cspan(), me_.x.span(), me_.y.span(), me_.vx.span(), me_.vy.span(),
