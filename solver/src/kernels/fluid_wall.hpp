@@ -210,9 +210,9 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const int ra = local_root(la), rb = local_root(lb);
       fx[ra] -= f * nx, fy[ra] -= f * ny;
       fx[rb] += f * nx, fy[rb] += f * ny;
-      if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the force applied this step
+      if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the step's force (read by the trapezoid only)
       if (rate.size > 0) {  // on the end's opening rate at the step's start, less its constrained part
-        auto held = [&](idx c) {  // the velocity a constraint holds, along n
+        auto held = [&](idx c) {  // the velocity a constraint holds, along n (now: exact for a constant one)
           const idx row = bc[c / 3];
           const std::int8_t fc = row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
           return ((fc & 1) ? vx[c] * nx : 0.0) + ((fc & 2) ? vy[c] * ny : 0.0);
