@@ -232,7 +232,7 @@ struct MechanicsState {
   Array<real, B> j_shift, j_spring;
   Array<idx, B> v_corner_begin, v_corner, v_end_begin, v_end;
   Array<idx, B> v_fend_begin, v_fend;  // mechanics.fluid_wall = "implicit" (kernels/fluid_wall.hpp)
-  Array<real, B> wall_work;            // mechanics.fluid_wall: per vertex, the fluid work of the fans' moves
+  Array<real, B> wall_work;            // mechanics.fluid_wall: per vertex, the work of the wall solve's dp
   Array<real, B> wall_rate;            // mechanics.fluid_wall: per joint end, the opening rate at the step's start
   Array<std::int8_t, B> v_fend_local;
   // Energy balance: the step's works summed per triangle (dissipated; pore work and last pressure when

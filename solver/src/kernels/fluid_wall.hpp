@@ -24,6 +24,12 @@ struct WallVertexView {
   Span<const std::int8_t> fend_local;
 };
 
+/// The directions a boundary constraint holds at corner c: bit 1 x, bit 2 y.
+HFDEM_HD inline std::int8_t held_directions(Span<const idx> bc, Span<const std::int8_t> fix, idx c) {
+  const idx row = bc[c / 3];
+  return row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
+}
+
 /// Every corner its own fan (once: the corners of no vertex group keep it).
 template <class B>
 void single_fans(B, Span<const real> mass, Span<real> fan_mass, Span<idx> fan_root) {
@@ -127,8 +133,7 @@ void pressure_change(B, NodeInput in, Span<const real> x, Span<const real> y, re
       const real m = in.fan_mass[root];
       gx /= m;
       gy /= m;
-      const idx row = in.bc[root / 3];
-      const std::int8_t f = row >= 0 ? in.fix[3 * row + root % 3] : std::int8_t(0);
+      const std::int8_t f = held_directions(in.bc, in.fix, root);
       if (f & 1) gx = 0;
       if (f & 2) gy = 0;
     };
@@ -182,7 +187,7 @@ template <class B>
 void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage, Span<const idx> end_node,
            Span<const real> dp, Span<const idx> fan_root, Span<const real> fan_mass, Span<real> x, Span<real> y,
            Span<real> vx, Span<real> vy, Span<const idx> bc, Span<const std::int8_t> fix, real dt,
-           Span<real> energy = {}, Span<real> work = {}, Span<const real> rate = {}) {
+           Span<real> work = {}, Span<const real> rate = {}) {
   const joints::VertexView v = w.v;
   forall(B{}, v.count, HFDEM_LAMBDA(idx i) {
     const idx c0 = v.corner_begin[i], n = v.corner_begin[i + 1] - c0;
@@ -210,11 +215,9 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const int ra = local_root(la), rb = local_root(lb);
       fx[ra] -= f * nx, fy[ra] -= f * ny;
       fx[rb] += f * nx, fy[rb] += f * ny;
-      if (energy.size > 0) energy[4 * j + 2 + code % 2] += f;  // the step's force (read by the trapezoid only)
       if (rate.size > 0) {  // on the end's opening rate at the step's start, less its constrained part
         auto held = [&](idx c) {  // the velocity a constraint holds, along n (now: exact for a constant one)
-          const idx row = bc[c / 3];
-          const std::int8_t fc = row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
+          const std::int8_t fc = held_directions(bc, fix, c);
           return ((fc & 1) ? vx[c] * nx : 0.0) + ((fc & 2) ? vy[c] * ny : 0.0);
         };
         wk += dt * f * (rate[code] - held(v.corner[c0 + lb]) + held(v.corner[c0 + la]));
@@ -230,8 +233,7 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const idx c = v.corner[c0 + p];
       const int r = local_root(static_cast<int>(p));
       const real m = fan_mass[c];
-      const idx row = bc[c / 3];
-      const std::int8_t f = row >= 0 ? fix[3 * row + c % 3] : std::int8_t(0);
+      const std::int8_t f = held_directions(bc, fix, c);
       if (!(f & 1)) {
         vx[c] += dt * fx[r] / m;
         x[c] += dt * dt * fx[r] / m;

@@ -42,7 +42,7 @@ class FractureSolidCoupling final : public Module<B> {
       fan_root_ = Array<idx, B>("fracture_solid", me_.x.size());
       fluid_wall::single_fans(b_, me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
       me_.wall_work = Array<real, B>("mechanics", me_.vertices().count);
-      me_.wall_rate = Array<real, B>("mechanics", 2 * me_.j_energy.size() / 4);
+      me_.wall_rate = Array<real, B>("mechanics", 2 * static_cast<idx>(m.n_joints()));
       mech.take_wall_correction([this](real h) { correct_walls(h); });
     }
   }
@@ -85,8 +85,7 @@ class FractureSolidCoupling final : public Module<B> {
     fluid_wall::pressure_change(b_, in, me_.x.cspan(), me_.y.cspan(), fr_.bulk_modulus, h, dp_.span());
     fluid_wall::apply(b_, wv, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.j_end_fnode.cspan(), dp_.cspan(),
                       fan_root_.cspan(), fan_mass_.cspan(), me_.x.span(), me_.y.span(), me_.vx.span(), me_.vy.span(),
-                      me_.bc.cspan(), me_.b_fix.cspan(), h, me_.j_energy.span(), me_.wall_work.span(),
-                      me_.wall_rate.cspan());
+                      me_.bc.cspan(), me_.b_fix.cspan(), h, me_.wall_work.span(), me_.wall_rate.cspan());
   }
 
   B b_;
