@@ -684,3 +684,23 @@ TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFinite
               "balance %.3g %%\n", test::summary_value(o.results_path, "steps"), top / 1e6,
               100 * test::summary_value(o.results_path, "energy_balance_error"));
 }
+
+TEST(Coupling, ImplicitFluidWallsGiveTheSameAnswerOnOneAndTwoThreads) {
+  // The wall solve moves fans vertex by vertex; each reads only its own corners and the normals taken
+  // before any moved, so the thread count cannot change a bit.
+  std::string scene = closed_crack_scene("implicit");
+  scene.replace(scene.find("end = 0.004"), 11, "end = 0.001");
+  const Model m = test::model_from_scene(scene);
+  const std::string dir = test::temp_dir();
+  RunOptions o = test::written_model(m, dir);
+  for (int threads : {1, 2}) {
+    set_cpu_threads(threads);
+    o.results_path = dir + "/t" + std::to_string(threads) + ".h5";
+    run_cpu(m, o);
+  }
+  set_cpu_threads(0);
+  for (const char* f : {schema::kFracturePressure, schema::kDisplacementX, schema::kDisplacementY, schema::kAperture})
+    EXPECT_EQ(test::output_field(dir + "/t1.h5", -1, f), test::output_field(dir + "/t2.h5", -1, f)) << f;
+  EXPECT_EQ(test::summary_value(dir + "/t1.h5", "energy_balance_error"),
+            test::summary_value(dir + "/t2.h5", "energy_balance_error"));
+}

@@ -7,6 +7,7 @@
 
 #include "backend/array.hpp"
 #include "error.hpp"
+#include "kernels/fluid_wall.hpp"
 #include "fixtures.hpp"
 #include "grid_model.hpp"
 #include "results_read.hpp"
@@ -215,6 +216,39 @@ TEST(JointsUnit, FluidPushesTheWallsApartAndDragsBothAlongTheFlow) {
                  span_of(force), joints::FluidLoad{cspan_of(end_node), cspan_of(pressure)});
   for (int c = 0; c < 4; ++c) EXPECT_EQ(force[2 * c], 0.0);
   EXPECT_NEAR(force[1], p0 / 2, 1e-9 * p0);
+}
+
+TEST(FluidWallUnit, EachFanMovesByItsWallsAtTheStepsStartPositionsWhateverTheVertexOrder) {
+  // One broken joint of length 1 along x, side 1 below side 0: vertex 0 holds corners 0 and 3 (end 0),
+  // vertex 1 corners 1 and 2 (end 1). Unequal masses move end 0's midpoint; the force at end 1 must still
+  // be dp L/2 along the step-start normal (0, -1), whichever vertex moves first.
+  std::vector<real> x{0, 1, 1, 0}, y{0, 0, -1e-4, -1e-4}, vx(4, 0.0), vy(4, 0.0), mass{1, 1, 2, 3};
+  const std::vector<idx> corner4{0, 1, 2, 3}, end_node{0, 1}, fan_root{0, 1, 2, 3}, bc{-1, -1};
+  const std::vector<real> damage{1}, dp{2e3, 2e3};
+  const std::vector<idx> corner_begin{0, 2, 4}, corner{0, 3, 1, 2}, none{0, 0, 0}, fend_begin{0, 1, 2}, fend{0, 1};
+  const std::vector<std::int8_t> fend_local{0, 1, 0, 1}, fix;
+  const std::vector<idx> no_end;
+  const std::vector<std::int8_t> no_local;
+  const fluid_wall::WallVertexView wv{
+      joints::VertexView{2, cspan_of(corner_begin), cspan_of(corner), cspan_of(none), cspan_of(no_end),
+                         cspan_of(no_local)},
+      cspan_of(fend_begin), cspan_of(fend), cspan_of(fend_local)};
+  std::vector<real> normal(3);
+  fluid_wall::wall_normals(Cpu{}, cspan_of(corner4), cspan_of(damage), cspan_of(x), cspan_of(y), span_of(normal));
+  EXPECT_EQ(normal, (std::vector<real>{0, -1, 1}));
+  const double dt = 1e-2;
+  set_cpu_threads(1);  // vertex 0 moves first: its corners shift end 0's midpoint by 0.1 m
+  fluid_wall::apply(Cpu{}, wv, cspan_of(normal), cspan_of(damage), cspan_of(end_node), cspan_of(dp),
+                    cspan_of(fan_root), cspan_of(mass), span_of(x), span_of(y), span_of(vx), span_of(vy),
+                    cspan_of(bc), cspan_of(fix), dt);
+  set_cpu_threads(0);
+  const double f = 0.5 * dp[0];  // dp L/2, side 0 pushed up (+y), side 1 down
+  for (int c = 0; c < 4; ++c) {
+    const double up = c < 2 ? 1 : -1;
+    EXPECT_EQ(vx[c], 0.0) << "corner " << c;
+    EXPECT_NEAR(vy[c], up * dt * f / mass[c], 1e-12 * dt * f) << "corner " << c;
+  }
+  EXPECT_NEAR(y[0] - y[3], 1e-4 + dt * dt * f * (1 / mass[0] + 1 / mass[3]), 1e-12);
 }
 
 namespace {

@@ -181,10 +181,26 @@ void pressure_change(B, NodeInput in, Span<const real> x, Span<const real> y, re
   });
 }
 
-/// Per vertex: each fan takes the force dp L/2 n of the wet ends on its corners and moves as one body,
-/// dv = dt f / M, dx = dt dv, in its free directions.
+/// Per broken joint its wall normal and length (nx, ny, L) from the positions before `apply` moves any
+/// fan; 0 where it is not broken. Taken once, so no vertex reads corners another moves.
 template <class B>
-void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage, Span<const idx> end_node,
+void wall_normals(B, Span<const idx> corner4, Span<const real> damage, Span<const real> x, Span<const real> y,
+                  Span<real> normal) {
+  forall(B{}, damage.size, HFDEM_LAMBDA(idx j) {
+    real dx = 0, dy = 0, len = 0;
+    if (damage[j] >= 1)
+      len = joints::midline(x, y, corner4[4 * j], corner4[4 * j + 1], corner4[4 * j + 2], corner4[4 * j + 3], dx, dy);
+    if (!(len > 0)) len = dx = dy = 0;
+    normal[3 * j] = len > 0 ? dy / len : 0;
+    normal[3 * j + 1] = len > 0 ? -dx / len : 0;
+    normal[3 * j + 2] = len;
+  });
+}
+
+/// Per vertex: each fan takes the force dp L/2 n of the wet ends on its corners (n, L from wall_normals)
+/// and moves as one body, dv = dt f / M, dx = dt dv, in its free directions.
+template <class B>
+void apply(B, WallVertexView w, Span<const real> normal, Span<const real> damage, Span<const idx> end_node,
            Span<const real> dp, Span<const idx> fan_root, Span<const real> fan_mass, Span<real> x, Span<real> y,
            Span<real> vx, Span<real> vy, Span<const idx> bc, Span<const std::int8_t> fix, real dt,
            Span<real> work = {}, Span<const real> rate = {}) {
@@ -206,11 +222,8 @@ void apply(B, WallVertexView w, Span<const idx> corner4, Span<const real> damage
       const idx j = code / 2;
       const idx fn = end_node[code];
       if (fn < 0 || damage[j] < 1 || dp[fn] == 0) return;
-      const idx a0 = corner4[4 * j], a1 = corner4[4 * j + 1], b0 = corner4[4 * j + 2], b1 = corner4[4 * j + 3];
-      real dx, dy;
-      const real len = joints::midline(x, y, a0, a1, b0, b1, dx, dy);
+      const real nx = normal[3 * j], ny = normal[3 * j + 1], len = normal[3 * j + 2];
       if (!(len > 0)) return;
-      const real nx = dy / len, ny = -dx / len;
       const real f = dp[fn] * 0.5 * len;
       const int ra = local_root(la), rb = local_root(lb);
       fx[ra] -= f * nx, fy[ra] -= f * ny;

@@ -40,6 +40,7 @@ class FractureSolidCoupling final : public Module<B> {
       dp_ = Array<real, B>("fracture_solid", static_cast<idx>(m.n_fnodes()));
       fan_mass_ = Array<real, B>("fracture_solid", me_.x.size());
       fan_root_ = Array<idx, B>("fracture_solid", me_.x.size());
+      normal_ = Array<real, B>("fracture_solid", 3 * static_cast<idx>(m.n_joints()));
       fluid_wall::single_fans(b_, me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
       me_.wall_work = Array<real, B>("mechanics", me_.vertices().count);
       me_.wall_rate = Array<real, B>("mechanics", 2 * static_cast<idx>(m.n_joints()));
@@ -83,7 +84,9 @@ class FractureSolidCoupling final : public Module<B> {
                                    fr_.fluid.cspan(),  fr_.pressure.cspan(),    fan_mass_.cspan(),
                                    fan_root_.cspan(),  me_.bc.cspan(),          me_.b_fix.cspan()};
     fluid_wall::pressure_change(b_, in, me_.x.cspan(), me_.y.cspan(), fr_.bulk_modulus, h, dp_.span());
-    fluid_wall::apply(b_, wv, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.j_end_fnode.cspan(), dp_.cspan(),
+    fluid_wall::wall_normals(b_, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.x.cspan(), me_.y.cspan(),
+                             normal_.span());
+    fluid_wall::apply(b_, wv, normal_.cspan(), me_.j_damage.cspan(), me_.j_end_fnode.cspan(), dp_.cspan(),
                       fan_root_.cspan(), fan_mass_.cspan(), me_.x.span(), me_.y.span(), me_.vx.span(), me_.vy.span(),
                       me_.bc.cspan(), me_.b_fix.cspan(), h, me_.wall_work.span(), me_.wall_rate.cspan());
   }
@@ -93,7 +96,7 @@ class FractureSolidCoupling final : public Module<B> {
   FractureFlowState<B>& fr_;
   MechanicsState<B>& me_;
   std::vector<real> fluid_;
-  Array<real, B> dp_, fan_mass_;  // mechanics.fluid_wall = "implicit": per node; per corner
+  Array<real, B> dp_, fan_mass_, normal_;  // mechanics.fluid_wall = "implicit": per node; corner; joint
   Array<idx, B> fan_root_;
 };
 
