@@ -28,6 +28,7 @@ struct Input {
 std::string name_of(const Input& in) {
   if (in.owner == Owner::Fracture) return "fracture[" + std::to_string(in.index) + "]";
   if (in.owner == Owner::Path) return "fracture_path[" + std::to_string(in.index) + "]";
+  if (in.owner == Owner::Interface) return "rock_zone[" + std::to_string(in.index) + "]";
   return std::string("boundary ") + kSideNames[in.index];
 }
 
@@ -73,6 +74,12 @@ Pslg build_pslg(const Scene& s) {
     in.push_back({s.fractures[i].from, s.fractures[i].to, Owner::Fracture, static_cast<int>(i)});
   for (std::size_t i = 0; i < s.paths.size(); ++i)
     in.push_back({s.paths[i].from, s.paths[i].to, Owner::Path, static_cast<int>(i)});
+  const std::size_t first_zone = in.size();
+  for (std::size_t i = 0; i < s.zones.size(); ++i) {
+    const auto& b = s.zones[i].box;
+    const Point c[4] = {{b[0], b[1]}, {b[2], b[1]}, {b[2], b[3]}, {b[0], b[3]}};
+    for (int k = 0; k < 4; ++k) in.push_back({c[k], c[(k + 1) % 4], Owner::Interface, static_cast<int>(i)});
+  }
 
   // An endpoint within `tol` of another segment (but not on it) is moved onto it, with a warning.
   for (std::size_t i = first_dfn; i < in.size(); ++i)
@@ -158,6 +165,8 @@ Pslg build_pslg(const Scene& s) {
       const Point m{0.5 * (g.points[a].x + g.points[b].x), 0.5 * (g.points[a].y + g.points[b].y)};
       const int where = inside(m);
       if (where < 0) continue;  // clipped: outside the domain
+      const bool side = in[i].owner == Owner::Interface;  // a zone's side: only where it parts two rocks
+      if (side && where == 0) continue;
       if (where == 0) {
         g.warnings.push_back(name_of(in[i]) + ": piece on the domain boundary dropped (the boundary bounds it)");
         ++kept[i];
@@ -166,6 +175,7 @@ Pslg build_pslg(const Scene& s) {
       const auto key = std::make_pair(std::min(a, b), std::max(a, b));
       auto it = seen.find(key);
       if (it != seen.end()) {
+        if (side) continue;  // a fracture or path (or another zone) already makes this piece an edge
         const Pslg::Edge& o = g.edges[it->second];
         g.warnings.push_back(name_of(in[i]) + ": overlaps " +
                              name_of(Input{{}, {}, o.owner, o.index}) + "; merged into it");
@@ -177,7 +187,7 @@ Pslg build_pslg(const Scene& s) {
       ++kept[i];
     }
   }
-  for (std::size_t i = first_dfn; i < in.size(); ++i)
+  for (std::size_t i = first_dfn; i < first_zone; ++i)
     if (!kept[i])
       throw Error(s.file + ": " + name_of(in[i]) +
                   (tiny[i] && cuts[i].size() <= 2 ? ": shorter than the geometric tolerance " + fmt(tol) + " m"

@@ -7,7 +7,7 @@
 
 namespace hfdem::mesher {
 
-enum class Owner { Boundary = 0, Fracture = 1, Path = 2 };
+enum class Owner { Boundary = 0, Fracture = 1, Path = 2, Interface = 3 };  // Interface: a rock zone's side
 
 /// A straight-line graph ready for meshing: every crossing is a shared point.
 struct Pslg {
@@ -17,7 +17,7 @@ struct Pslg {
     Owner owner;
     int index;  // fracture / path index, or domain side (0..3) for the boundary
   };
-  std::vector<Edge> edges;        // fracture and path pieces
+  std::vector<Edge> edges;        // fracture, path and rock zone side pieces
   std::vector<Edge> boundary;     // boundary pieces in counter-clockwise order
   std::vector<std::string> warnings;
   double tolerance = 0;           // snapping distance [m]

@@ -82,7 +82,8 @@ double estimate_triangles(const Pslg& g, double size, double fracture_size) {
   double area2 = 0, length = 0;
   for (const auto& e : g.boundary)
     area2 += g.points[e.a].x * g.points[e.b].y - g.points[e.b].x * g.points[e.a].y;  // shoelace
-  for (const auto& e : g.edges) length += std::hypot(g.points[e.b].x - g.points[e.a].x, g.points[e.b].y - g.points[e.a].y);
+  for (const auto& e : g.edges)
+    if (e.owner != Owner::Interface) length += std::hypot(g.points[e.b].x - g.points[e.a].x, g.points[e.b].y - g.points[e.a].y);
   const double per_area = 4 / std::sqrt(3.0);  // triangles per size^2 of area
   double n = per_area * 0.5 * std::fabs(area2) / (size * size);
   if (fracture_size < size) n += per_area * 10 * length / fracture_size;
@@ -112,7 +113,8 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
   namespace geo = gmsh::model::geo;
   std::vector<int> pt(g.points.size(), -1);
   std::vector<bool> on_dfn(g.points.size(), false);
-  for (const auto& e : g.edges) on_dfn[e.a] = on_dfn[e.b] = true;
+  for (const auto& e : g.edges)  // rock zone sides are edges of the mesh but not refined toward
+    if (e.owner != Owner::Interface) on_dfn[e.a] = on_dfn[e.b] = true;
   auto point = [&](int i) {
     if (pt[i] < 0) pt[i] = geo::addPoint(g.points[i].x, g.points[i].y, 0, on_dfn[i] ? fracture_size : size);
     return pt[i];
@@ -124,16 +126,17 @@ TriMesh mesh_gmsh(const Pslg& g, double size, double fracture_size) {
     loop.push_back(c);
     curves.push_back({c, &e});
   }
-  std::vector<int> dfn;
+  std::vector<int> dfn, embedded;  // fractures and paths; everything embedded (zone sides too)
   for (const auto& e : g.edges) {
     const int c = geo::addLine(point(e.a), point(e.b));
-    dfn.push_back(c);
+    if (e.owner != Owner::Interface) dfn.push_back(c);
+    embedded.push_back(c);
     curves.push_back({c, &e});
   }
   const int cl = geo::addCurveLoop(loop);
   const int surf = geo::addPlaneSurface({cl});
   geo::synchronize();
-  if (!dfn.empty()) gmsh::model::mesh::embed(1, dfn, 2, surf);
+  if (!embedded.empty()) gmsh::model::mesh::embed(1, embedded, 2, surf);
   std::vector<int> dfn_points;
   for (std::size_t i = 0; i < g.points.size(); ++i)
     if (on_dfn[i] && pt[i] >= 0) dfn_points.push_back(pt[i]);

@@ -617,6 +617,29 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     t.finish();
     s.paths.push_back(f);
   }
+  const auto rz = table_array(root, "rock_zone");
+  for (std::size_t i = 0; i < rz.size(); ++i) {
+    Table t(rz[i], "rock_zone[" + std::to_string(i) + "]", file);
+    RockZoneSpec z;
+    if (!t.has("box")) t.fail("box", "is required ([x0, y0, x1, y1])");
+    const auto b = t.numbers("box", 4);
+    if (!(b[2] > b[0] && b[3] > b[1])) t.fail("box", "must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+    z.box = {b[0], b[1], b[2], b[3]};
+    z.young_modulus = t.positive("young_modulus", -1);
+    z.poisson_ratio = t.has("poisson_ratio") ? t.in_range("poisson_ratio", 0, -1, 0.5, true, true) : -2;
+    z.density = t.positive("density", -1);
+    z.tensile_strength = t.non_negative("tensile_strength", -1);
+    z.cohesion = t.non_negative("cohesion", -1);
+    z.friction_angle = t.in_range("friction_angle", -1, 0, 90, false, true);
+    z.fracture_energy_I = t.positive("fracture_energy_I", -1);
+    z.fracture_energy_II = t.positive("fracture_energy_II", -1);
+    t.finish();
+    if (p.physics.pore_flow)
+      t.fail("box", "rock zones with physics.pore_flow are not supported yet (the pore flow takes the [rock])");
+    if (!p.physics.mechanics) t.fail("box", "a rock zone sets the solid's rock: it needs physics.mechanics");
+    s.zones.push_back(z);
+  }
+  if (s.zones.size() > 126) throw Error(file + ": rock_zone: more than 126 entries");
   const auto bd = table_array(root, "boundary");
   std::set<int> pore_sides;
   for (std::size_t i = 0; i < bd.size(); ++i) {

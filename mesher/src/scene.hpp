@@ -42,6 +42,14 @@ struct PathSpec {
   double aperture = 1e-6;      // residual hydraulic aperture once broken [m] (fracture_flow with fracturing)
 };
 
+/// [[rock_zone]]: the triangles whose centroids lie in `box` (a later entry wins) take this rock; its box
+/// sides inside the domain are meshed as element edges. -1: the [rock]'s value.
+struct RockZoneSpec {
+  std::array<double, 4> box{};  // x0, y0, x1, y1
+  double young_modulus = -1, poisson_ratio = -2, density = -1, tensile_strength = -1, cohesion = -1,
+         friction_angle = -1, fracture_energy_I = -1, fracture_energy_II = -1;
+};
+
 struct BoundarySpec {
   int side = 0;                 // -1: selected by box
   std::array<double, 4> box{};  // x0, y0, x1, y1: the boundary edges whose midpoints lie inside
@@ -75,6 +83,7 @@ struct Scene {
   /// them as one more fracture path with the rock's strengths (after the declared ones).
   bool growth_anywhere = false;
   double growth_aperture = 1e-6;  // mechanics.growth_aperture: residual aperture of a broken rock joint [m]
+  std::vector<RockZoneSpec> zones;
   std::vector<BoundarySpec> boundaries;
   std::vector<InjectionSpec> injections;
   /// Diagonal of the domain's bounding box [m]; geometric tolerances are relative to it.

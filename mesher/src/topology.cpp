@@ -37,6 +37,37 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
   m.vy = mesh.y;
   m.tri_vertex = mesh.tri;
   const std::int32_t ne = m.n_triangles();
+  // Rock zones: each triangle by its centroid, a later entry over an earlier one.
+  if (!s.zones.empty()) {
+    const Params& r = s.params;
+    auto own = [](double v, double def) { return v >= 0 ? v : def; };
+    for (const RockZoneSpec& z : s.zones) {
+      m.zone_young.push_back(own(z.young_modulus, r.young_modulus));
+      m.zone_poisson.push_back(z.poisson_ratio > -2 ? z.poisson_ratio : r.poisson_ratio);
+      m.zone_density.push_back(own(z.density, r.rock_density));
+      m.zone_tensile.push_back(own(z.tensile_strength, r.tensile_strength));
+      m.zone_cohesion.push_back(own(z.cohesion, r.cohesion));
+      m.zone_friction.push_back(own(z.friction_angle, r.friction_angle));
+      m.zone_energy_I.push_back(own(z.fracture_energy_I, r.fracture_energy_I));
+      m.zone_energy_II.push_back(own(z.fracture_energy_II, r.fracture_energy_II));
+    }
+    m.tri_zone.assign(static_cast<std::size_t>(ne), 0);
+    std::vector<int> hits(s.zones.size(), 0);
+    for (std::int32_t e = 0; e < ne; ++e) {
+      double cx = 0, cy = 0;
+      for (int k = 0; k < 3; ++k) cx += m.vx[m.tri_vertex[3 * e + k]] / 3, cy += m.vy[m.tri_vertex[3 * e + k]] / 3;
+      for (std::size_t z = 0; z < s.zones.size(); ++z) {
+        const auto& b = s.zones[z].box;
+        if (cx >= b[0] && cx <= b[2] && cy >= b[1] && cy <= b[3]) m.tri_zone[e] = static_cast<std::int8_t>(z + 1);
+      }
+    }
+    for (std::int32_t e = 0; e < ne; ++e)
+      if (m.tri_zone[e] > 0) ++hits[m.tri_zone[e] - 1];
+    for (std::size_t z = 0; z < s.zones.size(); ++z)
+      if (!hits[z])
+        throw Error(s.file + ": rock_zone[" + std::to_string(z) + "].box: holds no triangle of the mesh (outside the "
+                    "domain, or covered by later zones)");
+  }
 
   // Edges -> (triangle, local edge); local edge k joins corners k and k+1.
   struct Side {

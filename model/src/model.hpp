@@ -90,6 +90,11 @@ struct Model {
   // Junctions under the intersection rule (docs/theory.md): each branch end has its own fracture node,
   // listed here per junction (CSR); an open junction is one shared node instead and is not listed.
   std::vector<std::int32_t> fjunc_begin{0}, fjunc_node;
+  // Rock zones, per [[rock_zone]] entry (resolved: the [rock]'s values where the scene gives none), and
+  // per triangle its zone: 0 the [rock], 1 + entry. Both empty: one rock.
+  std::vector<double> zone_young, zone_poisson, zone_density, zone_tensile, zone_cohesion, zone_friction,
+      zone_energy_I, zone_energy_II;
+  std::vector<std::int8_t> tri_zone;
   // Injections: the fracture node nearest to each [[injection]].at, and its rate [m^2/s].
   std::vector<std::int32_t> inj_node;
   std::vector<double> inj_rate;
@@ -101,6 +106,7 @@ struct Model {
   std::int32_t n_fnodes() const { return static_cast<std::int32_t>(fnode_vertex.size()); }
   std::int32_t n_fsegs() const { return static_cast<std::int32_t>(fseg_joint.size()); }
   std::int32_t n_bedges() const { return static_cast<std::int32_t>(bedge_tri.size()); }
+  std::int32_t n_zones() const { return static_cast<std::int32_t>(zone_young.size()); }
   /// Number of [[boundary]] entries with mechanical conditions (1 + largest bedge_bc).
   std::int32_t n_mech_bc() const;
   /// Junctions: listed ones (intersection rule) and open ones (a shared node of three or more segments).

@@ -171,10 +171,19 @@ void for_each_dataset(M& m, F f) {
   f(kFracSegments, "face_pore_node", m.fseg_face_pore);
   f(kInjection, "fracture_node", m.inj_node);
   f(kInjection, "rate", m.inj_rate);
+  f(kZones, "young_modulus", m.zone_young);
+  f(kZones, "poisson_ratio", m.zone_poisson);
+  f(kZones, "density", m.zone_density);
+  f(kZones, "tensile_strength", m.zone_tensile);
+  f(kZones, "cohesion", m.zone_cohesion);
+  f(kZones, "friction_angle", m.zone_friction);
+  f(kZones, "fracture_energy_I", m.zone_energy_I);
+  f(kZones, "fracture_energy_II", m.zone_energy_II);
+  f(kTriangles, "zone", m.tri_zone);
 }
 
 constexpr const char* kDataGroups[] = {kVertices, kTriangles, kJoints, kBoundary, kPore,  kFractures,
-                                       kPaths,    kFracNodes, kFracSegments, kInjection};
+                                       kPaths,    kFracNodes, kFracSegments, kInjection, kZones};
 
 template <class F>
 void with_group(hid_t root, const char* name, F f) {
@@ -219,8 +228,10 @@ Model read_model(long long loc_ll, const std::string& f) {
   }
   for_each_dataset(m, [&](const char* group, const char* name, auto& v) {
     using T = typename std::decay_t<decltype(v)>::value_type;
+    const bool zones = std::string(group) == kZones || static_cast<const void*>(&v) == static_cast<const void*>(&m.tri_zone);
+    if (zones && !h5::exists(loc, group)) return;  // models from before rock zones
     h5::Handle g = h5::open_group(loc, group, f);
-    const bool later = static_cast<const void*>(&v) == static_cast<const void*>(&m.bedge_ramp) ||
+    const bool later = zones || static_cast<const void*>(&v) == static_cast<const void*>(&m.bedge_ramp) ||
                        static_cast<const void*>(&v) == static_cast<const void*>(&m.fjunc_begin) ||
                        static_cast<const void*>(&v) == static_cast<const void*>(&m.fjunc_node);
     if (later && !h5::exists(g.id(), name)) return;  // models from before
@@ -381,6 +392,31 @@ void validate_model(const Model& m, const std::string& f) {
     if (!(m.bedge_ramp[b] >= 0)) throw Error(f + ": boundary_edges/ramp[" + std::to_string(b) + "] must be >= 0");
   check_range(m.bedge_bc, -1, static_cast<long long>(nb) + 1, f, "boundary_edges/bc");
   check_range(m.bedge_fix, 0, 4, f, "boundary_edges/fix");
+  const std::size_t nz = m.zone_young.size();
+  check_size(m.zone_poisson, nz, f, "rock_zones/poisson_ratio");
+  check_size(m.zone_density, nz, f, "rock_zones/density");
+  check_size(m.zone_tensile, nz, f, "rock_zones/tensile_strength");
+  check_size(m.zone_cohesion, nz, f, "rock_zones/cohesion");
+  check_size(m.zone_friction, nz, f, "rock_zones/friction_angle");
+  check_size(m.zone_energy_I, nz, f, "rock_zones/fracture_energy_I");
+  check_size(m.zone_energy_II, nz, f, "rock_zones/fracture_energy_II");
+  if (nz > 0 || !m.tri_zone.empty()) check_size(m.tri_zone, ne, f, "triangles/zone");
+  check_range(m.tri_zone, 0, static_cast<long long>(nz) + 1, f, "triangles/zone");
+  for (std::size_t z = 0; z < nz; ++z) {
+    const auto bad = [&](const char* name, double v, const char* rule) {
+      throw Error(f + ": rock_zones/" + name + "[" + std::to_string(z) + "] = " + std::to_string(v) + " must be " + rule);
+    };
+    if (!(m.zone_young[z] > 0)) bad("young_modulus", m.zone_young[z], "> 0");
+    if (!(m.zone_poisson[z] > -1 && m.zone_poisson[z] < 0.5)) bad("poisson_ratio", m.zone_poisson[z], "in (-1, 0.5)");
+    if (!(m.zone_density[z] > 0)) bad("density", m.zone_density[z], "> 0");
+    if (!(m.zone_tensile[z] >= 0)) bad("tensile_strength", m.zone_tensile[z], ">= 0");
+    if (!(m.zone_cohesion[z] >= 0)) bad("cohesion", m.zone_cohesion[z], ">= 0");
+    if (!(m.zone_energy_I[z] > 0)) bad("fracture_energy_I", m.zone_energy_I[z], "> 0");
+    if (!(m.zone_energy_II[z] > 0)) bad("fracture_energy_II", m.zone_energy_II[z], "> 0");
+  }
+  if (nz > 126) throw Error(f + ": more than 126 rock zones");
+  if (nz > 0 && m.params.physics.pore_flow)
+    throw Error(f + ": rock zones with pore flow are not supported (the pore flow takes one rock)");
   check_size(m.inj_rate, m.inj_node.size(), f, "injection/rate");
   check_range(m.inj_node, 0, static_cast<long long>(nc), f, "injection/fracture_node");
   for (std::size_t j = 0; j < nj; ++j) {

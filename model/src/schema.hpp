@@ -3,7 +3,7 @@
 #pragma once
 
 namespace hfdem::schema {
-constexpr long long kModelVersion = 5;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit, eq 27; 5: junctions
+constexpr long long kModelVersion = 6;    // 2: /injection; 3: mechanics, paths, boundary mechanics; 4: fracture_implicit, eq 27; 5: junctions; 6: rock zones
 constexpr long long kModelOldest = 4;     // still read (no junction datasets: open junctions)
 constexpr long long kResultsVersion = 3;  // 2: fracture_pressure, next_output; 3: mechanics fields
 constexpr const char* kModelKind = "hfdem-model";
@@ -27,6 +27,7 @@ constexpr const char* kPaths = "fracture_paths";
 constexpr const char* kFracNodes = "fracture_nodes";
 constexpr const char* kFracSegments = "fracture_segments";
 constexpr const char* kInjection = "injection";
+constexpr const char* kZones = "rock_zones";
 constexpr const char* kResultsModel = "model";
 constexpr const char* kSeries = "series";
 constexpr const char* kSummary = "summary";

@@ -39,8 +39,25 @@ real element_omega2(const real x[3], const real y[3], real lam, real G, real m) 
   return es.eigenvalues().maxCoeff();
 }
 
+/// One rock's constants: the scene's [rock] (zone 0) or a [[rock_zone]].
+struct Rock {
+  real E, nu, rho;  // rho with mass scaling
+  real lam() const { return E * nu / ((1 + nu) * (1 - 2 * nu)); }
+  real G() const { return E / (2 * (1 + nu)); }
+};
+
+/// Zone 0 the [rock], then each rock zone.
+std::vector<Rock> rocks_of(const Model& m) {
+  const Params& p = m.params;
+  std::vector<Rock> r{{p.young_modulus, p.poisson_ratio, p.rock_density * p.mass_scaling}};
+  for (idx z = 0; z < m.n_zones(); ++z) r.push_back({m.zone_young[z], m.zone_poisson[z], m.zone_density[z] * p.mass_scaling});
+  return r;
+}
+
+idx zone_of(const Model& m, idx e) { return m.tri_zone.empty() ? 0 : m.tri_zone[e]; }
+
 /// Corner positions, inverse edge matrices, lumped masses and areas; the largest element frequency^2.
-real set_elements(const Model& m, real rho, real lam, real G, MechanicsSetup& s) {
+real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup& s) {
   const idx ne = m.n_triangles();
   s.x0.resize(3 * ne);
   s.y0.resize(3 * ne);
@@ -60,13 +77,14 @@ real set_elements(const Model& m, real rho, real lam, real G, MechanicsSetup& s)
     const real a2 = mechanics::det2(dm);
     if (!(a2 > 0)) throw Error("model: triangle " + std::to_string(e) + " has non-positive area");
     mechanics::inv2(dm, &s.dm_inv[4 * e]);
-    s.mass[e] = rho * 0.5 * a2 / 3;
+    const Rock& r = rocks[zone_of(m, e)];
+    s.mass[e] = r.rho * 0.5 * a2 / 3;
     s.area0.push_back(0.5 * a2);
     real longest = 0;
     for (int k = 0; k < 3; ++k)
       longest = std::fmax(longest, std::hypot(x[(k + 1) % 3] - x[k], y[(k + 1) % 3] - y[k]));
     s.min_height = std::fmin(s.min_height, a2 / longest);
-    omega_e2 = std::fmax(omega_e2, element_omega2(x, y, lam, G, s.mass[e]));
+    omega_e2 = std::fmax(omega_e2, element_omega2(x, y, r.lam(), r.G(), s.mass[e]));
   }
   real lo = INFINITY, hi = -INFINITY;
   s.coord_scale = 0;
@@ -80,6 +98,15 @@ real set_elements(const Model& m, real rho, real lam, real G, MechanicsSetup& s)
 }
 
 real tan_deg(real deg) { return std::tan(deg * kPi / 180); }
+
+/// mechanics.growth = "anywhere": the rock's joints are the last fracture path and none is left intact;
+/// that path's index, else -1.
+idx growth_path(const Model& m) {
+  if (m.path_tensile.empty()) return -1;
+  const bool intact = std::any_of(m.joint_kind.begin(), m.joint_kind.end(),
+                                  [](std::int8_t k) { return k == static_cast<std::int8_t>(JointKind::Intact); });
+  return intact ? -1 : static_cast<idx>(m.path_tensile.size()) - 1;
+}
 
 /// Joint materials (rock, each fracture path, each pre-existing fracture: broken, friction only) and the
 /// joints: corner slots, length, material; each triangle edge records its joint side.
@@ -108,6 +135,26 @@ void set_joints(const Model& m, MechanicsSetup& s) {
       throw Error("model: more than 126 joint materials (fracture paths and distinct fracture friction angles)");
     frac_material[f] = static_cast<std::int8_t>(k);
   }
+  // Rock zones: one material each; a rock joint (intact, or of mechanics.growth's path) takes its zone's,
+  // between two zones the weaker's (smaller tensile strength, then cohesion), and the softer side's E.
+  const idx nz = m.n_zones();
+  std::vector<std::int8_t> zone_material{0};
+  s.first_zone_material = static_cast<idx>(s.materials.size());
+  for (idx z = 0; z < nz; ++z) {
+    if (s.materials.size() >= 127) throw Error("model: more than 126 joint materials (fracture paths, friction angles and rock zones)");
+    zone_material.push_back(static_cast<std::int8_t>(s.materials.size()));
+    s.materials.push_back({strength(m.zone_tensile[z]), strength(m.zone_cohesion[z]), tan_deg(m.zone_friction[z]),
+                           m.zone_energy_I[z], m.zone_energy_II[z]});
+  }
+  const idx growth = growth_path(m);
+  if (growth >= 0) zone_material[0] = static_cast<std::int8_t>(1 + growth);
+  auto young = [&](idx z) { return z == 0 ? p.young_modulus : m.zone_young[z - 1]; };
+  auto weaker = [&](idx za, idx zb) {
+    const auto& a = s.materials[zone_material[za]];
+    const auto& b = s.materials[zone_material[zb]];
+    return b.tensile < a.tensile || (b.tensile == a.tensile && b.cohesion < a.cohesion) ? zb : za;
+  };
+  if (nz > 0) s.j_young.resize(nj);
 
   s.edge_joint.assign(3 * ne, -1);
   s.j_corner.resize(4 * nj);
@@ -133,6 +180,11 @@ void set_joints(const Model& m, MechanicsSetup& s) {
       s.j_mode[j] = joints::kPreexisting;
       s.j_break_time[j] = 0;
     }
+    if (nz == 0) continue;
+    const idx za = zone_of(m, m.joint_tri[2 * j]), zb = zone_of(m, m.joint_tri[2 * j + 1]);
+    s.j_young[j] = std::fmin(young(za), young(zb));
+    const bool rock = kind == JointKind::Intact || (kind == JointKind::Path && m.joint_fracture[j] == growth);
+    if (rock) s.j_material[j] = zone_material[weaker(za, zb)];
   }
 }
 
@@ -201,14 +253,15 @@ void set_vertex_groups(const Model& m, MechanicsSetup& s) {
 /// Largest joint (and free-surface contact) frequency^2: springs kn L0 / 2 per end (kn = penalty E / L0)
 /// join corner pairs; every corner sits on two edges. Gershgorin on M^-1/2 K M^-1/2: row sums
 /// k (1/m_i + 1/sqrt(m_i m_j)).
-real joint_omega2(const Model& m, const MechanicsSetup& s) {
+real joint_omega2(const Model& m, const MechanicsSetup& s, real contact_young) {
   const Params& p = m.params;
-  const real k_end = 0.5 * p.joint_penalty * p.young_modulus;
+  const real k_rock = 0.5 * p.joint_penalty * p.young_modulus;
   std::vector<real> row(3 * static_cast<std::size_t>(m.n_triangles()), 0.0);
   for (idx j = 0; j < m.n_joints(); ++j) {
     // An implicit joint that cannot break is never explicit: it leaves the bound to the vertex solve.
     if (!s.j_implicit.empty() && s.j_implicit[j] && !p.physics.fracturing) continue;
     const real ma = s.mass[m.joint_tri[2 * j]], mb = s.mass[m.joint_tri[2 * j + 1]];
+    const real k_end = s.j_young.empty() ? k_rock : 0.5 * p.joint_penalty * s.j_young[j];
     for (int end = 0; end < 2; ++end) {
       const idx a = s.j_corner[4 * j + end], b = s.j_corner[4 * j + 3 - end];
       row[a] += k_end * (1 / ma + 1 / std::sqrt(ma * mb));
@@ -220,7 +273,7 @@ real joint_omega2(const Model& m, const MechanicsSetup& s) {
   if (p.physics.contact)
     for (idx b = 0; b < m.n_bedges(); ++b) {
       const idx e = m.bedge_tri[b], k = m.bedge_edge[b];
-      for (idx c : {3 * e + k, 3 * e + (k + 1) % 3}) row[c] += 2 * k_end * 2 / s.mass[e];
+      for (idx c : {3 * e + k, 3 * e + (k + 1) % 3}) row[c] += 2 * (0.5 * p.joint_penalty * contact_young) * 2 / s.mass[e];
     }
   real omega_j2 = 0;
   for (real r : row) omega_j2 = std::fmax(omega_j2, r);
@@ -234,23 +287,21 @@ void check_softening(const Model& m, const MechanicsSetup& s) {
   for (std::size_t i = 0; i < s.materials.size(); ++i) {
     const auto& mt = s.materials[i];
     if (mt.tensile == 0) continue;
-    real lmax = 0;
+    real kn = INFINITY;  // the softest joint of this material
     for (idx j = 0; j < m.n_joints(); ++j)
-      if (s.j_material[j] == static_cast<std::int8_t>(i)) lmax = std::fmax(lmax, s.j_length0[j]);
-    const real kn = p.joint_penalty * p.young_modulus / std::fmax(lmax, 1e-300);
-    // With mechanics.growth = "anywhere" no joint is left intact: the last path is the rock's joints.
+      if (s.j_material[j] == static_cast<std::int8_t>(i))
+        kn = std::fmin(kn, p.joint_penalty * (s.j_young.empty() ? p.young_modulus : s.j_young[j]) / s.j_length0[j]);
+    const bool any = kn < INFINITY;
     const auto who = [&]() -> std::string {
       if (i == 0) return "rock";
-      const bool rock_path = i == m.path_tensile.size() &&
-                             std::none_of(m.joint_kind.begin(), m.joint_kind.end(), [](std::int8_t k) {
-                               return k == static_cast<std::int8_t>(JointKind::Intact);
-                             });
+      if (static_cast<idx>(i) >= s.first_zone_material) return "rock_zone[" + std::to_string(i - s.first_zone_material) + "]";
+      const bool rock_path = static_cast<idx>(i) == 1 + growth_path(m);
       return rock_path ? "rock (the joints of mechanics.growth = \"anywhere\")" : "fracture_path[" + std::to_string(i - 1) + "]";
     };
-    if (lmax > 0 && 2 * mt.g1 * kn <= mt.tensile * mt.tensile)
+    if (any && 2 * mt.g1 * kn <= mt.tensile * mt.tensile)
       throw Error(who() + ": fracture_energy_I " + std::to_string(mt.g1) + " J/m^2 is below tensile_strength^2 / (2 kn) = " +
                   std::to_string(mt.tensile * mt.tensile / (2 * kn)) + ": raise it, refine the mesh or raise mechanics.joint_penalty");
-    if (lmax > 0 && 2 * mt.g2 * kn <= mt.cohesion * mt.cohesion)
+    if (any && 2 * mt.g2 * kn <= mt.cohesion * mt.cohesion)
       throw Error(who() + ": fracture_energy_II " + std::to_string(mt.g2) + " J/m^2 is below cohesion^2 / (2 kn) = " +
                   std::to_string(mt.cohesion * mt.cohesion / (2 * kn)) + ": raise it, refine the mesh or raise mechanics.joint_penalty");
   }
@@ -331,11 +382,15 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   const Params& p = m.params;
   MechanicsSetup s;
   // Mass scaling multiplies the inertia, not the weight: gravity acts through g / mass_scaling below.
-  const real E = p.young_modulus, nu = p.poisson_ratio, rho = p.rock_density * p.mass_scaling;
-  const real Ep = mechanics::p_wave_modulus(E, nu);
-  const real G = E / (2 * (1 + nu)), lam = E * nu / ((1 + nu) * (1 - 2 * nu));
-  s.wave_speed = std::sqrt(Ep / rho);
-  const real omega_e2 = set_elements(m, rho, lam, G, s);
+  const real E = p.young_modulus, nu = p.poisson_ratio;
+  const real G = E / (2 * (1 + nu));
+  const std::vector<Rock> rocks = rocks_of(m);
+  real contact_young = 0;  // contact springs: the stiffest rock's, so no face sinks into another
+  for (const Rock& r : rocks) {
+    s.wave_speed = std::fmax(s.wave_speed, std::sqrt(mechanics::p_wave_modulus(r.E, r.nu) / r.rho));
+    contact_young = std::fmax(contact_young, r.E);
+  }
+  const real omega_e2 = set_elements(m, rocks, s);
 
   // In-situ stress: compressive magnitudes in the scene, tension positive here.
   const real sxx0 = -p.in_situ_x, syy0 = -p.in_situ_y, sxy0 = -p.in_situ_xy;
@@ -346,7 +401,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   s.mass_damping = p.mass_damping >= 0 ? p.mass_damping : 0.0;
   set_joints(m, s);
   if (p.intact_penalty > 0) set_vertex_groups(m, s);
-  const real omega_j2 = joint_omega2(m, s);
+  const real omega_j2 = joint_omega2(m, s, contact_young);
   check_softening(m, s);
   set_boundary(m, sxx0, syy0, sxy0, s);
 
@@ -363,6 +418,12 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   // less alpha p0, equals it (eq 25).
   const real p_eff = p.physics.pore_flow ? p.biot_coefficient * p.initial_pore_pressure : 0.0;
   s.material = {E / (1 + nu), E / ((1 + nu) * (1 - 2 * nu)), eta, sxx0 + p_eff, syy0 + p_eff, sxy0};
+  if (m.n_zones() > 0) {  // each zone's constants; the default damping the same fraction of its stiffness
+    s.tri_zone = m.tri_zone;
+    for (const Rock& r : rocks)
+      s.zone_material.push_back({r.E / (1 + r.nu), r.E / ((1 + r.nu) * (1 - 2 * r.nu)),
+                                 p.damping >= 0 ? p.damping : eta * r.G() / G, sxx0 + p_eff, syy0 + p_eff, sxy0});
+  }
   s.loading = {sxx0, syy0, sxy0, p.joint_penalty, E, eta / G, p.intact_penalty};
   if (s.adaptive_damping) {
     s.damping_ratio = kLowModeDampingRatio;
@@ -374,7 +435,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   const real xi = 0.5 * (eta / G) * omega + (omega > 0 ? 0.5 * c_max / omega : 0.0);
   s.critical_dt = omega > 0 ? 2 / omega * (std::sqrt(1 + xi * xi) - xi) : INFINITY;
   s.contact = p.physics.contact;
-  s.contact_params = {0.5 * p.joint_penalty * E, tan_deg(p.friction_angle)};
+  s.contact_params = {0.5 * p.joint_penalty * contact_young, tan_deg(p.friction_angle)};
   s.skin = 0.5 * s.min_height;
   return s;
 }

@@ -68,8 +68,8 @@ void ResultsWriter::start(const std::string& model_path, const std::string& prev
       else h5::set_attr(mg.id(), a, h5::get_string(src_id, a, model_path));
     }
     for (const char* g : {kParams, kVertices, kTriangles, kJoints, kBoundary, kPore, kFractures, kPaths, kFracNodes,
-                          kFracSegments, kInjection})
-      h5::copy(src_id, g, mg.id());
+                          kFracSegments, kInjection, kZones})
+      if (g != kZones || h5::exists(src_id, g)) h5::copy(src_id, g, mg.id());  // models before rock zones: none
   }
   impl_->series = h5::create_group(r, kSeries);
   h5::flush(r);

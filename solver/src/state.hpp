@@ -191,6 +191,12 @@ struct MechanicsSetup {
   std::vector<std::int8_t> v_fend_local;
   idx fan_fallback = 0;            // joints left explicit: a vertex of theirs has more than kMaxFan corners
   mechanics::Material material;
+  // Rock zones ([[rock_zone]]): per zone (0 the [rock]) its constants, per triangle its zone, per joint the
+  // E its stiffness takes, the first zone's joint material. Empty without zones.
+  std::vector<mechanics::Material> zone_material;
+  std::vector<std::int8_t> tri_zone;
+  std::vector<real> j_young;
+  idx first_zone_material = 1 << 30;
   joints::Loading loading;
   real gravity_y = 0;              // body acceleration [m/s^2]
   real mass_damping = 0;           // c of -c m v [1/s]: the scene's, or the adaptive one's start value
@@ -218,6 +224,9 @@ struct MechanicsState {
   Array<real, B> j_length0, j_damage, j_slip, j_break_time, j_work, j_force, stress;
   Array<std::int8_t, B> j_material, j_mode;
   Array<joints::JointMaterial, B> materials;
+  Array<mechanics::Material, B> zone_material;  // rock zones: per zone; empty without
+  Array<std::int8_t, B> tri_zone;
+  Array<real, B> j_young;
   // Contact: candidate pairs, their forces, the gather lists, the positions at the last search.
   Array<idx, B> c_node, c_e0, c_e1, c_tri_row, c_row_begin, c_slot;
   Array<real, B> c_force, x_search, y_search;
@@ -275,6 +284,11 @@ struct MechanicsState {
         b_work("mechanics", static_cast<idx>(s.b_fix.size() / 3)),
         j_energy("mechanics", static_cast<idx>(4 * s.j_length0.size())) {
     if (s.gravity_y != 0) y_start = Array<real, B>("mechanics", s.y0);
+    if (!s.zone_material.empty()) {
+      zone_material = Array<mechanics::Material, B>("mechanics", s.zone_material);
+      tri_zone = Array<std::int8_t, B>("mechanics", s.tri_zone);
+      j_young = Array<real, B>("mechanics", s.j_young);
+    }
     if (!s.j_implicit.empty()) {
       const idx nj = static_cast<idx>(s.j_length0.size());
       j_implicit = Array<std::int8_t, B>("mechanics", s.j_implicit);
@@ -304,7 +318,7 @@ struct MechanicsState {
 
   mechanics::TriangleView triangles() {
     return {mass.size(), x.span(), y.span(), vx.span(), vy.span(), dm_inv.cspan(), mass.cspan(), edge_joint.cspan(),
-            bc.cspan()};
+            bc.cspan(), zone_material.cspan(), tri_zone.cspan()};
   }
   mechanics::BoundaryView boundary() {
     return {b_fix.cspan(), b_velocity.cspan(), b_load.cspan(), b_reaction.span(), b_ramped.cspan(), b_ramp.cspan()};
@@ -316,7 +330,7 @@ struct MechanicsState {
   joints::JointView joints() {
     return {j_length0.size(), j_corner.cspan(),   j_length0.cspan(), j_material.cspan(), j_damage.span(),
             j_slip.span(),     j_break_time.span(), j_work.span(),     j_mode.span(),      j_implicit.cspan(),
-            j_shift.span(),    j_spring.span(),     j_rate.span()};
+            j_shift.span(),    j_spring.span(),     j_rate.span(),     j_young.cspan()};
   }
   joints::VertexView vertices() const {
     return {v_corner_begin.size() > 0 ? v_corner_begin.size() - 1 : 0, v_corner_begin.cspan(), v_corner.cspan(),

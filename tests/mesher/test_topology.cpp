@@ -491,3 +491,73 @@ TEST(TopologyGeometry, GrowthAnywhereInjectsIntoTheStarterFractureNotARockBranch
   for (std::int32_t k = m.fnode_seg_begin[c]; k < m.fnode_seg_begin[c + 1]; ++k)
     EXPECT_EQ(m.joint_kind[m.fseg_joint[m.fnode_seg[k]]], static_cast<std::int8_t>(JointKind::Fracture));
 }
+
+namespace {
+/// A 2 x 2 m mechanics box with `zones` ([[rock_zone]] entries) and mesh size 0.2.
+std::string zone_scene(const std::string& zones, const std::string& physics = "mechanics = true\n") {
+  return "[domain]\nrectangle = [0.0, 0.0, 2.0, 2.0]\n[mesh]\nsize = 0.2\n[physics]\n" + physics +
+         "[rock]\nyoung_modulus = 1e9\ntensile_strength = 2e6\n" + zones;
+}
+}  // namespace
+
+TEST(TopologyGeometry, RockZoneSidesAreMeshEdgesAndEachTriangleTakesTheZoneOfItsCentroid) {
+  // A layer y in [0.7, 1.3] across the domain (its box reaches past the sides) and a square inside it
+  // of a second rock: no triangle straddles a side, later zones win, unset keys are the [rock]'s.
+  const Built b = build(zone_scene("[[rock_zone]]\nbox = [-1.0, 0.7, 3.0, 1.3]\nyoung_modulus = 1e11\n"
+                                   "[[rock_zone]]\nbox = [0.8, 0.8, 1.2, 1.2]\ndensity = 2000.0\ntensile_strength = 1e6\n"));
+  const Model& m = b.model;
+  ASSERT_EQ(m.n_zones(), 2);
+  EXPECT_EQ(m.zone_young[0], 1e11);
+  EXPECT_EQ(m.zone_young[1], 1e9);   // the [rock]'s
+  EXPECT_EQ(m.zone_density[1], 2000.0);
+  EXPECT_EQ(m.zone_tensile[0], 2e6);
+  EXPECT_EQ(m.zone_tensile[1], 1e6);
+  ASSERT_EQ(static_cast<int>(m.tri_zone.size()), m.n_triangles());
+  int count[3] = {0, 0, 0};
+  for (int e = 0; e < m.n_triangles(); ++e) {
+    double lo = 1e9, hi = -1e9, cx = 0, cy = 0, xl = 1e9, xh = -1e9;
+    for (int k = 0; k < 3; ++k) {
+      const double x = m.vx[m.tri_vertex[3 * e + k]], y = m.vy[m.tri_vertex[3 * e + k]];
+      lo = std::fmin(lo, y), hi = std::fmax(hi, y), xl = std::fmin(xl, x), xh = std::fmax(xh, x);
+      cx += x / 3, cy += y / 3;
+    }
+    for (double side : {0.7, 1.3}) EXPECT_FALSE(lo < side - kOn && hi > side + kOn) << "triangle " << e << " straddles y = " << side;
+    const bool in_square = cx > 0.8 && cx < 1.2 && cy > 0.8 && cy < 1.2;
+    if (in_square) {  // the square's sides too are edges of the mesh
+      EXPECT_GE(xl, 0.8 - kOn);
+      EXPECT_LE(xh, 1.2 + kOn);
+    }
+    const int want = in_square ? 2 : (cy > 0.7 && cy < 1.3 ? 1 : 0);
+    EXPECT_EQ(m.tri_zone[e], want) << "triangle " << e;
+    ++count[m.tri_zone[e]];
+  }
+  EXPECT_GT(count[0], 0);
+  EXPECT_GT(count[1], 0);
+  EXPECT_GT(count[2], 0);
+  // the sides are rock joints, not fractures: no fracture segments, no split pore nodes
+  EXPECT_EQ(m.n_fsegs(), 0);
+  EXPECT_EQ(count_kind(m, JointKind::Intact), m.n_joints());
+  EXPECT_NO_THROW(hfdem::validate_model(m, "zones"));
+}
+
+TEST(TopologyGeometry, RockZoneErrorsNameTheEntryAndKey) {
+  auto message = [](const std::string& toml) {
+    try {
+      build(toml);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [1.0, 0.0, 0.5, 2.0]\n")),
+              HasSubstr("rock_zone[0].box: must be [x0, y0, x1, y1]"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nyoung_modulus = 1e9\n")), HasSubstr("rock_zone[0].box: is required"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\nyoung = 1e9\n")),
+              HasSubstr("rock_zone[0].young: unknown key"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [5.0, 5.0, 6.0, 6.0]\n")),
+              HasSubstr("rock_zone[0].box: holds no triangle"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\n", "mechanics = true\npore_flow = true\n")),
+              HasSubstr("not supported"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\n", "pore_flow = true\n")),
+              HasSubstr("rock_zone[0]"));
+}

@@ -929,3 +929,65 @@ TEST(MechanicsSetup, ADfnOfManyFracturesSharesOneMaterialPerFrictionAngle) {
   o.max_steps = 20;
   EXPECT_NO_THROW(run_cpu(m, o));
 }
+
+namespace {
+struct Column {
+  Model m;
+  std::string results;
+};
+/// A 1 x 2 m column on a grid of 0.1 m squares (E = 1e10, nu = 0.25) with `zone` appended, rollers on
+/// its sides and bottom, 1e5 Pa on top, settled quasi-statically for 0.02 s (the soft layer's lowest
+/// period is about 2 ms).
+Column layered_column(const std::string& zone) {
+  const std::string s =
+      "[domain]\nrectangle = [-0.5, -1.0, 0.5, 1.0]\n[mesh]\nsize = 0.1\n[physics]\nmechanics = true\n"
+      "[rock]\ndensity = 2700.0\nyoung_modulus = 1e10\npoisson_ratio = 0.25\n" + zone +
+      "[[boundary]]\nside = \"left\"\nfix_x = true\n[[boundary]]\nside = \"right\"\nfix_x = true\n"
+      "[[boundary]]\nside = \"bottom\"\nfix_y = true\n[[boundary]]\nside = \"top\"\ntraction = [0.0, -1e5]\n"
+      "[time]\nend = 0.02\noutput_interval = 0.01\n";
+  Column c{test::grid_model(s, 10, 20), ""};
+  const RunOptions o = test::written_model(c.m, test::temp_dir());
+  run_cpu(c.m, o);
+  c.results = o.results_path;
+  return c;
+}
+}  // namespace
+
+TEST(MechanicsModule, LayeredColumnSettlesAsItsTwoRocksInSeries) {
+  // The lower half 10 times stiffer ([[rock_zone]]): in uniaxial strain each layer shortens by
+  // sigma h / M, M = E (1 - nu) / ((1 + nu) (1 - 2 nu)); every triangle carries sigma_yy = -1e5 Pa.
+  const Column c = layered_column("[[rock_zone]]\nbox = [-1.0, -1.0, 1.0, 0.0]\nyoung_modulus = 1e11\n");
+  const auto M = [](double E) { return E * 0.75 / (1.25 * 0.5); };
+  const double top_ref = 1e5 * (1 / M(1e10) + 1 / M(1e11)), mid_ref = 1e5 / M(1e11);
+  const auto uy = test::output_field(c.results, -1, schema::kDisplacementY);
+  double top = 0, mid = 0;
+  int nt = 0, nm = 0;
+  for (std::size_t k = 0; k < uy.size(); ++k) {
+    const double y = c.m.vy[c.m.tri_vertex[k]];
+    if (y > 1 - 1e-9) top -= uy[k], ++nt;
+    if (std::fabs(y) < 1e-9) mid -= uy[k], ++nm;
+  }
+  top /= nt;
+  mid /= nm;
+  const auto syy = test::output_field(c.results, -1, schema::kStressYY);
+  double worst = 0;
+  for (double v : syy) worst = std::max(worst, std::fabs(v / -1e5 - 1));
+  std::printf("layered column: top %.6g mm (series %.6g, %+.3f %%), interface %.6g mm (%.6g, %+.3f %%), sigma_yy "
+              "within %.3f %%; energy balance %.3g %%\n", 1e3 * top, 1e3 * top_ref, 100 * (top / top_ref - 1), 1e3 * mid,
+              1e3 * mid_ref, 100 * (mid / mid_ref - 1), 100 * worst,
+              100 * test::summary_value(c.results, "energy_balance_error"));
+  EXPECT_NEAR(top, top_ref, 0.005 * top_ref);
+  EXPECT_NEAR(mid, mid_ref, 0.02 * mid_ref);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(test::summary_value(c.results, "energy_balance_error"), 0.01);
+}
+
+TEST(MechanicsModule, ARockZoneOfTheRocksOwnValuesChangesNoBit) {
+  // The zone path (per-triangle constants, per-joint E, zone joint materials) must be the one-rock path
+  // where the values agree.
+  const Column one = layered_column("");
+  const Column two = layered_column("[[rock_zone]]\nbox = [-1.0, -1.0, 1.0, 0.0]\n");
+  ASSERT_EQ(two.m.n_zones(), 1);
+  for (const char* f : {schema::kDisplacementX, schema::kDisplacementY, schema::kStressYY})
+    EXPECT_EQ(test::output_field(one.results, -1, f), test::output_field(two.results, -1, f)) << f;
+}

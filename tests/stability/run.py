@@ -24,6 +24,8 @@ cohesion = 2.0e7
 fracture_energy_I = 1000.0
 fracture_energy_II = 1.0e4
 """
+SOFT_ROCK = ROCK.replace("young_modulus = 17.0e9", "young_modulus = 1.0e8").replace(
+    "tensile_strength = 5.0e6", "tensile_strength = 1.0e6").replace("cohesion = 2.0e7", "cohesion = 2.0e6")
 FLUID = "[fluid]\ndensity = 1000.0\nviscosity = 1.0e-3\nbulk_modulus = 2.2e9\n"
 BOX = lambda w, h: f"[domain]\nrectangle = [{-w/2}, {-h/2}, {w/2}, {h/2}]\n"
 FIXED = ('[[boundary]]\nside = "left"\nfix_x = true\n[[boundary]]\nside = "right"\nfix_x = true\n'
@@ -81,6 +83,10 @@ SCENES = [
     ("frictionless-fractures-in-shear", block_scene(
         extra='[[fracture]]\nfrom = [-0.5, -0.5]\nto = [0.5, 0.3]\nflow = "impervious"\nfriction_angle = 0.0\n',
         load=1e6, end=0.005), None, 300, True),
+    # A soft rock (1e8 Pa, f_t 1 MPa) on a stiff one (1e11 Pa, [[rock_zone]]), breakable, under a sudden 1 MPa top load.
+    ("e-contrast-layer-1e8-1e11", block_scene(load=1e6, end=0.05, physics="fracturing = true\n",
+                                               extra='[[rock_zone]]\nbox = [-1.0, -1.0, 1.0, 0.0]\nyoung_modulus = 1.0e11\n')
+     .replace(ROCK, SOFT_ROCK), False, 300, True),
     ("sudden-load-on-a-free-body", block_scene(load=1e6, end=0.002, boundaries=""), False, 300, True),
     ("dynamic-regime-sudden-load", block_scene(mechanics='regime = "dynamic"\n', load=5e6, end=0.005), False, 300, True),
     # Undamped (dynamic, damping 0): a drifting integrator would pump energy in over 1e7 steps.
@@ -93,7 +99,7 @@ SCENES = [
 # elastic energy by about 1e-4 J/m (1.1 %). Not the injection x 100: its first steps inject K_w dF / V
 # ~ 5 GPa into a 1 um notch whose walls have not moved for it (86 %). Both report their error.
 BALANCED = {"injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4", "in-situ-stress-50MPa",
-            "slivers-5-degrees", "50-random-natural-fractures", "frictionless-fractures-in-shear",
+            "slivers-5-degrees", "50-random-natural-fractures", "e-contrast-layer-1e8-1e11", "frictionless-fractures-in-shear",
             "sudden-load-on-a-free-body", "dynamic-regime-sudden-load", "long-run-1e7-steps-undamped"}
 BALANCE_TOLERANCE = 0.01
 

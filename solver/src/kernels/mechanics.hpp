@@ -113,7 +113,14 @@ struct TriangleView {
   Span<const real> mass;         // 1 per triangle: lumped mass of each corner, rho A / 3 [kg/m]
   Span<const idx> edge_joint;    // 3 per triangle: 2*joint + side of the joint on edge m, or -1
   Span<const idx> bc;            // 1 per triangle: row in the boundary arrays, or -1
+  Span<const Material> zone;     // rock zones ([[rock_zone]]): 0 the [rock], 1 + each zone; empty: one rock
+  Span<const std::int8_t> zone_of;  // 1 per triangle: its zone (with `zone`)
 };
+
+/// The material of triangle e: its rock zone's, else `base` (the scene's one rock).
+HFDEM_HD inline const Material& material_of(const TriangleView& t, const Material& base, idx e) {
+  return t.zone_of.size > 0 ? t.zone[t.zone_of[e]] : base;
+}
 
 /// Boundary corners, by row (3 per boundary triangle): constraint mask (bit 0: x, bit 1: y), prescribed
 /// velocity, dead load (tractions, held in-situ stress), and the reaction the constraint exerts.
@@ -190,7 +197,7 @@ void step(B, TriangleView t, BoundaryView bv, Span<const real> joint_force, Cont
     real dmi[4];
     for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
     real pw[2] = {0, 0};
-    stress(x, y, vx, vy, dmi, mat, s, acc ? pw : nullptr);
+    stress(x, y, vx, vy, dmi, material_of(t, mat, e), s, acc ? pw : nullptr);
     real w_ext = 0, w_diss = dt * pw[0];  // viscous power (eq 21)
     if (acc && en.pore.size > 0) {  // the pore pressure's power a alpha p tr D (eq 25), trapezoid in p
       const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
@@ -278,7 +285,7 @@ HFDEM_HD inline void total_stress(const TriangleView& t, const Material& mat, co
     vy[m] = t.vy[3 * e + m];
   }
   for (int k = 0; k < 4; ++k) dmi[k] = t.dm_inv[4 * e + k];
-  stress(x, y, vx, vy, dmi, mat, s);
+  stress(x, y, vx, vy, dmi, material_of(t, mat, e), s);
   add_pore_pressure(pl, e, s);
 }
 
@@ -430,7 +437,7 @@ real velocity_strain_energy(B b, TriangleView t, Material mat) {
     real g[4];
     corner_gradient(t.vx, t.vy, t.dm_inv, e, g);
     const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
-    return elastic_energy(mat, g[0], g[3], 0.5 * (g[1] + g[2]), dmi);
+    return elastic_energy(material_of(t, mat, e), g[0], g[3], 0.5 * (g[1] + g[2]), dmi);
   });
 }
 
@@ -453,7 +460,7 @@ real strain_energy(B b, TriangleView t, Material mat) {
     const real eyy = 0.5 * (f[2] * f[2] + f[3] * f[3] - 1);
     const real exy = 0.5 * (f[0] * f[2] + f[1] * f[3]);
     const real dmi[4] = {t.dm_inv[4 * e], t.dm_inv[4 * e + 1], t.dm_inv[4 * e + 2], t.dm_inv[4 * e + 3]};
-    return elastic_energy(mat, exx, eyy, exy, dmi);
+    return elastic_energy(material_of(t, mat, e), exx, eyy, exy, dmi);
   });
 }
 
@@ -479,7 +486,7 @@ real stored_energy(B b, TriangleView t, Material mat, real back = 0) {
     const real a0 = 0.5 / (dmi[0] * dmi[3] - dmi[1] * dmi[2]);
     const real p0 = 0.5 * (mat.sxx0 + mat.syy0);
     const real pre = p0 * (det2(f) - 1) + (mat.sxx0 - p0) * exx + (mat.syy0 - p0) * eyy + 2 * mat.sxy0 * exy;
-    return elastic_energy(mat, exx, eyy, exy, dmi) + a0 * pre;
+    return elastic_energy(material_of(t, mat, e), exx, eyy, exy, dmi) + a0 * pre;
   });
 }
 
