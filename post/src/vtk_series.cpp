@@ -90,6 +90,7 @@ class GridBuilder {
     add_cells(g, jf);
     add_point_data(g, i);
     if (corners_) add_stress(g, i);
+    if (corners_ && !m_.tri_zone.empty()) add_zone(g);
     return g;
   }
 
@@ -206,6 +207,13 @@ class GridBuilder {
       for (std::size_t e = 0; e < s.size(); ++e) a->SetValue(e, s[e]);
       g->GetCellData()->AddArray(a);
     }
+  }
+
+  /// rock_zone on the triangle cells (0 the [rock], 1 + each [[rock_zone]]), NaN on the lines.
+  void add_zone(vtkUnstructuredGrid* g) const {
+    auto a = nan_array("rock_zone", g->GetNumberOfCells());
+    for (std::size_t e = 0; e < m_.tri_zone.size(); ++e) a->SetValue(e, m_.tri_zone[e]);
+    g->GetCellData()->AddArray(a);
   }
 
   const Results& r_;

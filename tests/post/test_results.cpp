@@ -346,6 +346,7 @@ TEST(PostVtk, MechanicsLayoutHasCornerPointsCracksAndStress) {
   vtkDataArray* mode = g->GetCellData()->GetArray("break_mode");
   vtkDataArray* btime = g->GetCellData()->GetArray("break_time");
   ASSERT_TRUE(kind && sxx && dmg && mode && btime && g->GetCellData()->GetArray("stress_xy"));
+  EXPECT_EQ(g->GetCellData()->GetArray("rock_zone"), nullptr);  // one rock: no zone field
   vtkNew<vtkIdList> ids;
   for (int e = 0; e < ne; ++e) {
     EXPECT_EQ(g->GetCellType(e), VTK_TRIANGLE);
