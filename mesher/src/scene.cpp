@@ -633,10 +633,11 @@ Scene parse_scene(const std::string& text, const std::string& file, const Overri
     z.friction_angle = t.in_range("friction_angle", -1, 0, 90, false, true);
     z.fracture_energy_I = t.positive("fracture_energy_I", -1);
     z.fracture_energy_II = t.positive("fracture_energy_II", -1);
+    z.permeability = t.non_negative("permeability", -1);
+    z.porosity = t.has("porosity") ? t.in_range("porosity", 0, 0, 1, true, false) : -1;
     t.finish();
-    if (p.physics.pore_flow)
-      t.fail("box", "rock zones with physics.pore_flow are not supported yet (the pore flow takes the [rock])");
-    if (!p.physics.mechanics) t.fail("box", "a rock zone sets the solid's rock: it needs physics.mechanics");
+    if (!p.physics.mechanics && !p.physics.pore_flow)
+      t.fail("box", "a rock zone sets the solid's or the pores' rock: it needs physics.mechanics or pore_flow");
     s.zones.push_back(z);
   }
   if (s.zones.size() > 126) throw Error(file + ": rock_zone: more than 126 entries");

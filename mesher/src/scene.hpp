@@ -47,7 +47,7 @@ struct PathSpec {
 struct RockZoneSpec {
   std::array<double, 4> box{};  // x0, y0, x1, y1
   double young_modulus = -1, poisson_ratio = -2, density = -1, tensile_strength = -1, cohesion = -1,
-         friction_angle = -1, fracture_energy_I = -1, fracture_energy_II = -1;
+         friction_angle = -1, fracture_energy_I = -1, fracture_energy_II = -1, permeability = -1, porosity = -1;
 };
 
 struct BoundarySpec {

@@ -50,6 +50,8 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
       m.zone_friction.push_back(own(z.friction_angle, r.friction_angle));
       m.zone_energy_I.push_back(own(z.fracture_energy_I, r.fracture_energy_I));
       m.zone_energy_II.push_back(own(z.fracture_energy_II, r.fracture_energy_II));
+      m.zone_permeability.push_back(own(z.permeability, r.permeability));
+      m.zone_porosity.push_back(own(z.porosity, r.porosity));
     }
     m.tri_zone.assign(static_cast<std::size_t>(ne), 0);
     std::vector<int> hits(s.zones.size(), 0);

@@ -93,7 +93,7 @@ struct Model {
   // Rock zones, per [[rock_zone]] entry (resolved: the [rock]'s values where the scene gives none), and
   // per triangle its zone: 0 the [rock], 1 + entry. Both empty: one rock.
   std::vector<double> zone_young, zone_poisson, zone_density, zone_tensile, zone_cohesion, zone_friction,
-      zone_energy_I, zone_energy_II;
+      zone_energy_I, zone_energy_II, zone_permeability, zone_porosity;
   std::vector<std::int8_t> tri_zone;
   // Injections: the fracture node nearest to each [[injection]].at, and its rate [m^2/s].
   std::vector<std::int32_t> inj_node;
@@ -107,6 +107,13 @@ struct Model {
   std::int32_t n_fsegs() const { return static_cast<std::int32_t>(fseg_joint.size()); }
   std::int32_t n_bedges() const { return static_cast<std::int32_t>(bedge_tri.size()); }
   std::int32_t n_zones() const { return static_cast<std::int32_t>(zone_young.size()); }
+  /// Triangle e's rock: 0 the [rock], 1 + its [[rock_zone]].
+  std::int32_t zone_of(std::int32_t e) const { return tri_zone.empty() ? 0 : tri_zone[e]; }
+  /// Permeability [m^2] of triangle e's rock.
+  double permeability_of(std::int32_t e) const {
+    const std::int32_t z = zone_of(e);
+    return z == 0 ? params.permeability : zone_permeability[z - 1];
+  }
   /// Number of [[boundary]] entries with mechanical conditions (1 + largest bedge_bc).
   std::int32_t n_mech_bc() const;
   /// Junctions: listed ones (intersection rule) and open ones (a shared node of three or more segments).

@@ -179,6 +179,8 @@ void for_each_dataset(M& m, F f) {
   f(kZones, "friction_angle", m.zone_friction);
   f(kZones, "fracture_energy_I", m.zone_energy_I);
   f(kZones, "fracture_energy_II", m.zone_energy_II);
+  f(kZones, "permeability", m.zone_permeability);
+  f(kZones, "porosity", m.zone_porosity);
   f(kTriangles, "zone", m.tri_zone);
 }
 
@@ -400,6 +402,8 @@ void validate_model(const Model& m, const std::string& f) {
   check_size(m.zone_friction, nz, f, "rock_zones/friction_angle");
   check_size(m.zone_energy_I, nz, f, "rock_zones/fracture_energy_I");
   check_size(m.zone_energy_II, nz, f, "rock_zones/fracture_energy_II");
+  check_size(m.zone_permeability, nz, f, "rock_zones/permeability");
+  check_size(m.zone_porosity, nz, f, "rock_zones/porosity");
   if (nz > 0 || !m.tri_zone.empty()) check_size(m.tri_zone, ne, f, "triangles/zone");
   check_range(m.tri_zone, 0, static_cast<long long>(nz) + 1, f, "triangles/zone");
   for (std::size_t z = 0; z < nz; ++z) {
@@ -413,10 +417,10 @@ void validate_model(const Model& m, const std::string& f) {
     if (!(m.zone_cohesion[z] >= 0)) bad("cohesion", m.zone_cohesion[z], ">= 0");
     if (!(m.zone_energy_I[z] > 0)) bad("fracture_energy_I", m.zone_energy_I[z], "> 0");
     if (!(m.zone_energy_II[z] > 0)) bad("fracture_energy_II", m.zone_energy_II[z], "> 0");
+    if (!(m.zone_permeability[z] >= 0)) bad("permeability", m.zone_permeability[z], ">= 0");
+    if (!(m.zone_porosity[z] > 0 && m.zone_porosity[z] <= 1)) bad("porosity", m.zone_porosity[z], "in (0, 1]");
   }
   if (nz > 126) throw Error(f + ": more than 126 rock zones");
-  if (nz > 0 && m.params.physics.pore_flow)
-    throw Error(f + ": rock zones with pore flow are not supported (the pore flow takes one rock)");
   check_size(m.inj_rate, m.inj_node.size(), f, "injection/rate");
   check_range(m.inj_node, 0, static_cast<long long>(nc), f, "injection/fracture_node");
   for (std::size_t j = 0; j < nj; ++j) {

@@ -54,8 +54,6 @@ std::vector<Rock> rocks_of(const Model& m) {
   return r;
 }
 
-idx zone_of(const Model& m, idx e) { return m.tri_zone.empty() ? 0 : m.tri_zone[e]; }
-
 /// Corner positions, inverse edge matrices, lumped masses and areas; the largest element frequency^2.
 real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup& s) {
   const idx ne = m.n_triangles();
@@ -77,7 +75,7 @@ real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup
     const real a2 = mechanics::det2(dm);
     if (!(a2 > 0)) throw Error("model: triangle " + std::to_string(e) + " has non-positive area");
     mechanics::inv2(dm, &s.dm_inv[4 * e]);
-    const Rock& r = rocks[zone_of(m, e)];
+    const Rock& r = rocks[m.zone_of(e)];
     s.mass[e] = r.rho * 0.5 * a2 / 3;
     s.area0.push_back(0.5 * a2);
     real longest = 0;
@@ -181,7 +179,7 @@ void set_joints(const Model& m, MechanicsSetup& s) {
       s.j_break_time[j] = 0;
     }
     if (nz == 0) continue;
-    const idx za = zone_of(m, m.joint_tri[2 * j]), zb = zone_of(m, m.joint_tri[2 * j + 1]);
+    const idx za = m.zone_of(m.joint_tri[2 * j]), zb = m.zone_of(m.joint_tri[2 * j + 1]);
     s.j_young[j] = std::fmin(young(za), young(zb));
     const bool rock = kind == JointKind::Intact || (kind == JointKind::Path && m.joint_fracture[j] == growth);
     if (rock) s.j_material[j] = zone_material[weaker(za, zb)];

@@ -28,6 +28,8 @@ PoreSetup make_pore_setup(const Model& m) {
     s.tri_y[c] = m.vy[m.tri_vertex[c]];
   }
   s.mobility.assign(ne, p.permeability / p.viscosity);
+  if (m.n_zones() > 0)
+    for (idx e = 0; e < ne; ++e) s.mobility[e] = m.permeability_of(e) / p.viscosity;
   s.volume.assign(np, 0.0);
   for (idx e = 0; e < ne; ++e) {
     const real* x = &s.tri_x[3 * e];
@@ -36,11 +38,24 @@ PoreSetup make_pore_setup(const Model& m) {
     if (!(area > 0)) throw Error("model: triangle " + std::to_string(e) + " has non-positive area");
     for (int k = 0; k < 3; ++k) s.volume[m.tri_pore[3 * e + k]] += area / 3;
   }
-  const real drained_bulk = p.young_modulus / (3 * (1 - 2 * p.poisson_ratio));
-  const real M = p.biot_modulus > 0 ? p.biot_modulus
-                                    : pore_flow::biot_modulus(p.fluid_bulk_modulus, p.porosity, p.biot_coefficient,
-                                                              drained_bulk);
-  s.biot_modulus.assign(np, M);
+  // Eq 11 per rock (a given biot_modulus holds for every zone): M of rock z.
+  auto modulus = [&](idx z) {
+    const real E = z == 0 ? p.young_modulus : m.zone_young[z - 1], nu = z == 0 ? p.poisson_ratio : m.zone_poisson[z - 1];
+    const real n = z == 0 ? p.porosity : m.zone_porosity[z - 1];
+    return p.biot_modulus > 0 ? p.biot_modulus
+                              : pore_flow::biot_modulus(p.fluid_bulk_modulus, n, p.biot_coefficient, E / (3 * (1 - 2 * nu)));
+  };
+  s.biot_modulus.assign(np, modulus(0));
+  if (m.n_zones() > 0) {  // a node between rocks stores as their volume-weighted sum: V / M = sum (A/3) / M_z
+    std::vector<real> storage(np, 0.0);
+    for (idx e = 0; e < ne; ++e) {
+      const real* x = &s.tri_x[3 * e];
+      const real* y = &s.tri_y[3 * e];
+      const real area = 0.5 * ((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+      for (int k = 0; k < 3; ++k) storage[m.tri_pore[3 * e + k]] += area / 3 / modulus(m.zone_of(e));
+    }
+    for (idx k = 0; k < np; ++k) s.biot_modulus[k] = s.volume[k] / storage[k];
+  }
   s.inflow.assign(np, 0.0);
   s.fixed.assign(np, 0);
   s.fixed_value.assign(np, 0.0);
@@ -127,7 +142,11 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
   FractureSetup s;
   const idx ns = m.n_fsegs(), nc = m.n_fnodes();
   const real rho_g = p.physics.gravity ? p.fluid_density * pore_flow::kGravity : 0.0;
-  const real mobility = p.permeability / p.viscosity;
+  // The matrix's mobility beside segment g: the mean of its joint's two triangles' (rock zones).
+  auto face_mobility = [&](idx g) {
+    const idx j = m.fseg_joint[g];
+    return 0.5 * (m.permeability_of(m.joint_tri[2 * j]) + m.permeability_of(m.joint_tri[2 * j + 1])) / p.viscosity;
+  };
   s.length.resize(ns);
   s.transmissivity.assign(ns, 0.0);
   s.aperture0.assign(ns, 0.0);
@@ -159,7 +178,7 @@ FractureSetup make_fracture_setup(const Model& m, bool with_pore) {
       // Exchange per face (eq 13): h given, or h = 2 k_n / (mu a), or full contact; stored as h L / 2.
       real h = m.frac_exchange[f] >= 0 ? m.frac_exchange[f]
                : m.frac_normal_permeability[f] > 0 ? 2 * m.frac_normal_permeability[f] / (p.viscosity * a)
-                                                   : fracture_flow::kFullContact * mobility / len;
+                                                   : fracture_flow::kFullContact * face_mobility(g) / len;
       s.exchange[g] = 0.5 * h * len;
     }
     for (int end = 0; end < 2; ++end) {

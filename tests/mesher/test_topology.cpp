@@ -556,8 +556,10 @@ TEST(TopologyGeometry, RockZoneErrorsNameTheEntryAndKey) {
               HasSubstr("rock_zone[0].young: unknown key"));
   EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [5.0, 5.0, 6.0, 6.0]\n")),
               HasSubstr("rock_zone[0].box: holds no triangle"));
-  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\n", "mechanics = true\npore_flow = true\n")),
-              HasSubstr("not supported"));
-  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\n", "pore_flow = true\n")),
-              HasSubstr("rock_zone[0]"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\n", "fracture_flow = true\n")),
+              HasSubstr("rock_zone[0].box: a rock zone sets the solid's or the pores' rock"));
+  EXPECT_THAT(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\nporosity = 1.5\n", "pore_flow = true\n")),
+              HasSubstr("rock_zone[0].porosity: must be in (0, 1]"));
+  EXPECT_EQ(message(zone_scene("[[rock_zone]]\nbox = [0.0, 0.0, 2.0, 1.0]\npermeability = 1e-15\n",
+                               "mechanics = true\npore_flow = true\n")), "no error");
 }

@@ -80,6 +80,53 @@ TEST(PoreFlowModule, HomogeneousBoxConvergesToLinearProfile) {
   EXPECT_LT(worst, 1e-3);  // Pa, of a 1000 Pa drop
 }
 
+TEST(PoreFlowModule, TwoRocksInSeriesMeetAtTheirInterfacePressure) {
+  // [[rock_zone]]: the right half 10 times tighter. Steady, the flux k dp/dx is the same in both halves,
+  // so the interface x = 1 sits at p0 k1 / (k1 + k2) and each half is linear.
+  const Model m = test::model_from_scene(test::box_scene(
+      0.2, std::string(kLeftRight) + "[[rock_zone]]\nbox = [1.0, -1.0, 3.0, 3.0]\npermeability = 1e-13\n"
+                                     "[time]\nend = 500.0\noutput_interval = 100.0\nsteady = true\nsteady_tolerance = 1e-7\n"));
+  ASSERT_EQ(m.n_zones(), 1);
+  const RunOptions o = test::written_model(m, test::temp_dir());
+  const RunReport r = run_cpu(m, o);
+  EXPECT_EQ(r.status, "steady");
+  const post::Results res = post::open_results(o.results_path);
+  const auto p = res.field(res.times.size() - 1, "pore_pressure");
+  const double pi = 1000 * 1e-12 / (1e-12 + 1e-13);
+  real worst = 0;
+  for (idx k = 0; k < m.n_pore(); ++k) {
+    const double x = m.vx[m.pore_vertex[k]];
+    const double ref = x <= 1 ? 1000 + (pi - 1000) * x : pi * (2 - x);
+    worst = std::fmax(worst, std::fabs(p[k] - ref));
+  }
+  std::printf("two rocks in series: interface %.6g Pa, worst node %.3g Pa off the piecewise-linear profile\n", pi, worst);
+  EXPECT_LT(worst, 1e-2);  // Pa, of a 1000 Pa drop
+}
+
+TEST(PoreFlowModule, ARockZoneStoresWithItsOwnPorosity) {
+  // Eq 11 with alpha = 1: M = K_f / n per rock; a node between rocks stores as their volume-weighted sum.
+  auto s = setup(test::box_scene(0.25, "[[rock_zone]]\nbox = [1.0, -1.0, 3.0, 3.0]\nporosity = 0.05\n"));
+  const Model& m = s->m;
+  const double Kf = m.params.fluid_bulk_modulus;
+  int inside = 0, outside = 0, between = 0;
+  for (idx k = 0; k < m.n_pore(); ++k) {
+    const double x = m.vx[m.pore_vertex[k]], M = s->ps.biot_modulus[k];
+    if (x > 1 + 1e-9) {
+      EXPECT_NEAR(M, Kf / 0.05, 1e-12 * Kf / 0.05) << k;
+      ++inside;
+    } else if (x < 1 - 1e-9) {
+      EXPECT_NEAR(M, Kf / 0.2, 1e-12 * Kf / 0.2) << k;
+      ++outside;
+    } else {
+      EXPECT_TRUE(M > Kf / 0.2 && M < Kf / 0.05) << k;
+      ++between;
+    }
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_GT(outside, 0);
+  EXPECT_GT(between, 0);
+}
+
 TEST(PoreFlowModule, ClosedBoxConservesFluidToRoundOff) {
   auto s = setup(test::box_scene(0.25, "[[fracture]]\nfrom = [0.5, 0.5]\nto = [1.5, 1.5]\nflow = \"impervious\"\n"));
   auto& p = *s->st.pore;

@@ -67,7 +67,9 @@ void stress_mobility(B, mechanics::TriangleView t, mechanics::Material mat, mech
     mechanics::total_stress(t, mat, pl, e, s);
     const real p = (pl.pressure[pl.tri_pore[3 * e]] + pl.pressure[pl.tri_pore[3 * e + 1]] +
                     pl.pressure[pl.tri_pore[3 * e + 2]]) / 3;
-    mobility[e] = sp.mobility0[e] * stress_factor(s[0], s[1], p, pl.alpha, sp.nu, sp.beta, sp.modulus);
+    const mechanics::Material& me = mechanics::material_of(t, mat, e);  // rock zones: its own nu
+    const real nu = t.zone_of.size > 0 ? 0.5 * (1 - me.dev / me.vol) : sp.nu;
+    mobility[e] = sp.mobility0[e] * stress_factor(s[0], s[1], p, pl.alpha, nu, sp.beta, sp.modulus);
   });
 }
 
