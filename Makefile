@@ -4,6 +4,7 @@ CMAKE_ARGS ?=
 JOBS ?= $(shell nproc)
 DEMO_CASE := cases/seepage-impervious-1
 
+comma := ,
 .PHONY: all build deps deps-render test sanitize fuzz bench stability accuracy demo cases clean format help
 .PHONY: install
 
@@ -16,7 +17,7 @@ help:
 	@echo "make cases    run every case with its check"
 	@echo "make sanitize unit and module tests under ASan + UBSan (build-asan/, CPU only)"
 	@echo "make fuzz     libFuzzer on the scene reader and model validation (build-fuzz/, clang)"
-	@echo "make bench    pore-flow and mechanics step throughput, implicit fracture solve (CPU) into build/bench-*.md"
+	@echo "make bench    pore-flow and mechanics step throughput, implicit fracture solve, the coupled KGD step (CPU; BACKEND=cuda adds the GPU) into build/bench-*.md"
 	@echo "make stability  the hard-physics stability suite (every scene; CI runs a subset) into build/stability/"
 	@echo "make accuracy error against wall time per case and knob -> docs/accuracy.md (QUICK=1: two cases, build/accuracy/)"
 	@echo "make install  PREFIX=P: the tools into P/bin, scripts into P/share/hfdem, docs into P/share/doc/hfdem"
@@ -79,6 +80,8 @@ bench: build
 	@cat $(BUILD)/bench-mech.md
 	$(BUILD)/bin/hfdem-bench-fracture --dormant 17000 > $(BUILD)/bench-fracture.md
 	@cat $(BUILD)/bench-fracture.md
+	/usr/bin/python3 tests/bench/bench_coupled.py --bin $(BUILD)/bin $(if $(BACKEND),--backend cpu$(comma)$(BACKEND)) > $(BUILD)/bench-coupled.md
+	@cat $(BUILD)/bench-coupled.md
 
 # What accuracy costs in time: every case's sweep.toml -> docs/accuracy.md (QUICK=1: the machinery on two
 # cases, page under build/accuracy/). THREADS=N, BACKEND=cuda, CASES=a,b.
