@@ -80,7 +80,7 @@ bench: build
 	@cat $(BUILD)/bench-mech.md
 	$(BUILD)/bin/hfdem-bench-fracture --dormant 17000 > $(BUILD)/bench-fracture.md
 	@cat $(BUILD)/bench-fracture.md
-	/usr/bin/python3 tests/bench/bench_coupled.py --bin $(BUILD)/bin $(if $(BACKEND),--backend cpu$(comma)$(BACKEND)) > $(BUILD)/bench-coupled.md
+	/usr/bin/python3 tests/bench/bench_coupled.py --bin $(BUILD)/bin $(if $(filter-out cpu,$(BACKEND)),--backend cpu$(comma)$(BACKEND)) > $(BUILD)/bench-coupled.md
 	@cat $(BUILD)/bench-coupled.md
 
 # What accuracy costs in time: every case's sweep.toml -> docs/accuracy.md (QUICK=1: the machinery on two

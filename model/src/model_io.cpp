@@ -415,6 +415,7 @@ void validate_model(const Model& m, const std::string& f) {
     if (!(m.zone_density[z] > 0)) bad("density", m.zone_density[z], "> 0");
     if (!(m.zone_tensile[z] >= 0)) bad("tensile_strength", m.zone_tensile[z], ">= 0");
     if (!(m.zone_cohesion[z] >= 0)) bad("cohesion", m.zone_cohesion[z], ">= 0");
+    if (!(m.zone_friction[z] >= 0 && m.zone_friction[z] < 90)) bad("friction_angle", m.zone_friction[z], "in [0, 90)");
     if (!(m.zone_energy_I[z] > 0)) bad("fracture_energy_I", m.zone_energy_I[z], "> 0");
     if (!(m.zone_energy_II[z] > 0)) bad("fracture_energy_II", m.zone_energy_II[z], "> 0");
     if (!(m.zone_permeability[z] >= 0)) bad("permeability", m.zone_permeability[z], ">= 0");

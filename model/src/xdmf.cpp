@@ -249,14 +249,14 @@ int write_companion(const std::string& results, const std::string& out) {
   const std::string res = ref(results, out), geo = ref(geo_file, out);
   const std::string mod = std::string("/") + kResultsModel + "/";
 
+  const std::string zone = m.tri_zone.empty() ? std::string()  // each triangle's rock ([[rock_zone]])
+                                               : "<Attribute Name=\"rock_zone\" Center=\"Cell\" AttributeType=\"Scalar\">" +
+                                                     item(res, mod + kTriangles + "/zone", ne, 1, "Char", 1) + "</Attribute>";
   std::vector<Mesh> meshes;
   meshes.push_back({"pore", "Triangle", 3, ne, np, item(res, mod + kTriangles + "/pore_node", 3 * ne, 1, "Int", 4),
-                    item(geo, g + "/pore_xy", np, 2, "Float", 8), {Loc::Pore}, {}, ""});
+                    item(geo, g + "/pore_xy", np, 2, "Float", 8), {Loc::Pore}, {}, zone});
   meshes.push_back({"solid", "Triangle", 3, ne, 3 * ne, item(geo, g + "/corner_id", 3 * ne, 1, "Int", 4),
-                    item(geo, g + "/corner_xy", 3 * ne, 2, "Float", 8), {Loc::Corner}, {Loc::Triangle},
-                    m.tri_zone.empty() ? std::string()
-                                       : "<Attribute Name=\"rock_zone\" Center=\"Cell\" AttributeType=\"Scalar\">" +
-                                             item(res, mod + kTriangles + "/zone", ne, 1, "Char", 1) + "</Attribute>"});
+                    item(geo, g + "/corner_xy", 3 * ne, 2, "Float", 8), {Loc::Corner}, {Loc::Triangle}, zone});
   meshes.push_back({"fractures", "Polyline", 2, ns, nc, item(res, mod + kFracSegments + "/node", 2 * ns, 1, "Int", 4),
                     item(geo, g + "/fracture_node_xy", nc, 2, "Float", 8), {Loc::FNode}, {Loc::FSeg},
                     "<Attribute Name=\"fracture\" Center=\"Cell\" AttributeType=\"Scalar\">" +

@@ -90,7 +90,7 @@ class GridBuilder {
     add_cells(g, jf);
     add_point_data(g, i);
     if (corners_) add_stress(g, i);
-    if (corners_ && !m_.tri_zone.empty()) add_zone(g);
+    if (!m_.tri_zone.empty()) add_zone(g);  // the triangles are the first cells in both layouts
     return g;
   }
 

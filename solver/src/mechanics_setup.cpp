@@ -420,7 +420,7 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
     s.tri_zone = m.tri_zone;
     for (const Rock& r : rocks)
       s.zone_material.push_back({r.E / (1 + r.nu), r.E / ((1 + r.nu) * (1 - 2 * r.nu)),
-                                 p.damping >= 0 ? p.damping : eta * r.G() / G, sxx0 + p_eff, syy0 + p_eff, sxy0});
+                                 p.damping >= 0 || r.G() == G ? eta : eta * r.G() / G, sxx0 + p_eff, syy0 + p_eff, sxy0});
   }
   s.loading = {sxx0, syy0, sxy0, p.joint_penalty, E, eta / G, p.intact_penalty};
   if (s.adaptive_damping) {
@@ -430,7 +430,10 @@ MechanicsSetup make_mechanics_setup(const Model& m) {
   }
   // The step allows for the largest mass damping the run may take (adaptive: 2 xi omega_cap).
   const real c_max = s.adaptive_damping ? 2 * s.damping_ratio * s.omega_cap : s.mass_damping;
-  const real xi = 0.5 * (eta / G) * omega + (omega > 0 ? 0.5 * c_max / omega : 0.0);
+  real beta = eta / G;  // stiffness-proportional part; a scene's mu over the softest rock's G is the most
+  if (p.damping >= 0)
+    for (const Rock& r : rocks) beta = std::fmax(beta, p.damping / r.G());
+  const real xi = 0.5 * beta * omega + (omega > 0 ? 0.5 * c_max / omega : 0.0);
   s.critical_dt = omega > 0 ? 2 / omega * (std::sqrt(1 + xi * xi) - xi) : INFINITY;
   s.contact = p.physics.contact;
   s.contact_params = {0.5 * p.joint_penalty * contact_young, tan_deg(p.friction_angle)};

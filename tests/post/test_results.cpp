@@ -119,7 +119,8 @@ std::map<std::string, std::vector<double>> fields(const Model& m, int i, bool me
 struct Fixture {
   Model m;
   std::string dir, results;
-  explicit Fixture(bool mechanics) : m(test::grid_model(kScene, 4, 2, 2, 1, 2)), dir(test::temp_dir()) {
+  explicit Fixture(bool mechanics, const std::string& extra = "")
+      : m(test::grid_model(std::string(kScene) + extra, 4, 2, 2, 1, 2)), dir(test::temp_dir()) {
     write_model(dir + "/model.h5", m);
     results = dir + "/results.h5";
     ResultsWriter w(results, dir + "/model.h5");
@@ -377,6 +378,26 @@ TEST(PostVtk, MechanicsLayoutHasCornerPointsCracksAndStress) {
     EXPECT_EQ(btime->GetComponent(cell, 0), 0.25);
   }
   for (const auto& f : std::filesystem::directory_iterator(dir)) EXPECT_NE(f.path().extension(), ".tmp");
+}
+
+TEST(PostVtk, RockZonesAreACellFieldOfTheTrianglesInBothLayouts) {
+  for (bool mechanics : {true, false}) {
+    const Fixture fx(mechanics, "\n[[rock_zone]]\nbox = [0.5, -1.0, 2.0, 2.0]\nyoung_modulus = 3e10\n");
+    ASSERT_EQ(fx.m.n_zones(), 1);
+    const std::string dir = fx.dir + "/vtk";
+    ASSERT_EQ(write_vtk_series(open_results(fx.results), dir), 2);
+    const auto g = read_vtu(dir + "/results_000001.vtu");
+    vtkDataArray* z = g->GetCellData()->GetArray("rock_zone");
+    ASSERT_TRUE(z) << "mechanics " << mechanics;
+    int in_zone = 0;
+    for (int e = 0; e < fx.m.n_triangles(); ++e) {
+      EXPECT_EQ(z->GetComponent(e, 0), fx.m.tri_zone[e]) << e;
+      in_zone += fx.m.tri_zone[e] == 1;
+    }
+    EXPECT_GT(in_zone, 0);
+    EXPECT_LT(in_zone, fx.m.n_triangles());
+    for (vtkIdType c = fx.m.n_triangles(); c < g->GetNumberOfCells(); ++c) EXPECT_TRUE(std::isnan(z->GetComponent(c, 0)));
+  }
 }
 
 TEST(PostVtk, PressureOnlyResultsKeepThePoreNodeLayout) {

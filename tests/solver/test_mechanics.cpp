@@ -237,7 +237,7 @@ TEST(FluidWallUnit, EachFanMovesByItsWallsAtTheStepsStartPositionsWhateverTheVer
   fluid_wall::wall_normals(Cpu{}, cspan_of(corner4), cspan_of(damage), cspan_of(x), cspan_of(y), span_of(normal));
   EXPECT_EQ(normal, (std::vector<real>{0, -1, 1}));
   const double dt = 1e-2;
-  set_cpu_threads(1);  // vertex 0 moves first: its corners shift end 0's midpoint by 0.1 m
+  set_cpu_threads(1);  // vertex 0 moves first: its corners shift end 0's midpoint by 0.033 m
   fluid_wall::apply(Cpu{}, wv, cspan_of(normal), cspan_of(damage), cspan_of(end_node), cspan_of(dp),
                     cspan_of(fan_root), cspan_of(mass), span_of(x), span_of(y), span_of(vx), span_of(vy),
                     cspan_of(bc), cspan_of(fix), dt);

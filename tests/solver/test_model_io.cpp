@@ -104,3 +104,40 @@ TEST(ModelIo, TruncatedFileIsReportedByName) {
     EXPECT_NE(std::string(e.what()).find(dir + "/cut.h5"), std::string::npos) << e.what();
   }
 }
+
+TEST(ModelIo, RockZonesRoundTripAndAModelOfSchema5ReadsAsOneRock) {
+  const Model m = test::model_from_scene(test::box_scene(
+      0.3, "[[rock_zone]]\nbox = [1.0, -1.0, 3.0, 3.0]\npermeability = 1e-14\nporosity = 0.1\nyoung_modulus = 3e10\n"));
+  ASSERT_EQ(m.n_zones(), 1);
+  const std::string dir = test::temp_dir();
+  write_model(dir + "/m.h5", m);
+  const Model r = read_model_file(dir + "/m.h5");
+  EXPECT_EQ(r.tri_zone, m.tri_zone);
+  EXPECT_EQ(r.zone_young, (std::vector<double>{3e10}));
+  EXPECT_EQ(r.zone_permeability, (std::vector<double>{1e-14}));
+  EXPECT_EQ(r.zone_porosity, (std::vector<double>{0.1}));
+  EXPECT_EQ(r.zone_poisson, m.zone_poisson);
+  EXPECT_EQ(r.zone_density, m.zone_density);
+  EXPECT_EQ(r.zone_tensile, m.zone_tensile);
+  EXPECT_EQ(r.zone_energy_II, m.zone_energy_II);
+  // A model written before rock zones (schema 5: no /rock_zones, no /triangles/zone) is one rock.
+  {
+    h5::Handle f(H5Fopen((dir + "/m.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    h5::set_attr(f.id(), "schema_version", 5LL);
+    H5Ldelete(f.id(), "rock_zones", H5P_DEFAULT);
+    H5Ldelete(f.id(), "triangles/zone", H5P_DEFAULT);
+  }
+  const Model old = read_model_file(dir + "/m.h5");
+  EXPECT_EQ(old.n_zones(), 0);
+  EXPECT_TRUE(old.tri_zone.empty());
+  EXPECT_EQ(old.permeability_of(0), old.params.permeability);
+  // A zone index past the table is named.
+  Model bad = m;
+  bad.tri_zone[3] = 2;
+  try {
+    validate_model(bad, "bad.h5");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("triangles/zone[3]"), std::string::npos) << e.what();
+  }
+}
