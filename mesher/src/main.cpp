@@ -112,6 +112,13 @@ int main(int argc, char** argv) {
           "  fracture segments %d, fracture nodes %d, junctions %d (%d by the intersection rule), boundary edges %zu\n",
           scene_path.c_str(), out.c_str(), m.n_triangles(), m.n_joints(), m.n_vertices(), m.n_pore(),
           m.n_split(), m.n_fsegs(), m.n_fnodes(), m.n_junctions(), m.n_rule_junctions(), m.bedge_tri.size());
+    if (!quiet && m.n_zones() > 0) {  // triangles per rock: the [rock], then each [[rock_zone]]
+      std::vector<int> count(static_cast<std::size_t>(m.n_zones()) + 1, 0);
+      for (std::int8_t z : m.tri_zone) ++count[z];
+      std::printf("  rock zones %d: triangles %d in the [rock]", m.n_zones(), count[0]);
+      for (std::size_t z = 1; z < count.size(); ++z) std::printf(", %d in rock_zone[%zu]", count[z], z - 1);
+      std::printf("\n");
+    }
     if (!quiet)
       for (const std::string& r : realisations) std::printf("  random fracture set -> %s\n", r.c_str());
     return 0;
