@@ -124,9 +124,9 @@ struct Loading {
                                       // vertex solve; released (damage > 0) they go on at `penalty`
 };
 
-/// E over the initial length of joint k: its stiffnesses are a penalty times this.
-HFDEM_HD inline real stiffness_scale(const JointView& j, const Loading& ld, idx k) {
-  return (j.young.size > 0 ? j.young[k] : ld.young) / j.length0[k];
+/// The E of joint k's stiffnesses, penalty E / L0 (its own with rock zones).
+HFDEM_HD inline real young_of(const JointView& j, const Loading& ld, idx k) {
+  return j.young.size > 0 ? j.young[k] : ld.young;
 }
 
 /// Forces of every joint on its four corners into `force` (8 per joint), damage and breakage at time t.
@@ -158,11 +158,11 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     const real tx = dx / len, ty = dy / len;
     const real nx = ty, ny = -tx;
     const JointMaterial mat = table[j.material[k]];
-    const real kn = ld.penalty * stiffness_scale(j, ld, k);
+    const real kn = ld.penalty * young_of(j, ld, k) / j.length0[k];
     // Implicit intact joints: stiffness ki while intact (the vertex solve integrates it), then kn from the
     // traction they carried at release on (the shift keeps the force continuous; docs/numerics.md).
     const bool imp = ld.intact_penalty > 0 && j.implicit.size > 0 && j.implicit[k];
-    const real ki = imp ? ld.intact_penalty * stiffness_scale(j, ld, k) : kn;
+    const real ki = imp ? ld.intact_penalty * young_of(j, ld, k) / j.length0[k] : kn;
     real damage = j.damage[k];
     bool released = !imp || damage > 0;
     LawParams p = released ? LawParams{kn, kn, ld.beta * kn} : LawParams{ki, ki, ld.beta * ki};
@@ -332,7 +332,7 @@ real elastic_energy(B b, JointView j, Span<const real> x, Span<const real> y, Sp
     const JointMaterial mat = table[j.material[k]];
     const bool imp = ld.intact_penalty > 0 && j.implicit.size > 0 && j.implicit[k];
     const bool intact_imp = imp && j.damage[k] == 0;
-    const real kn = (intact_imp ? ld.intact_penalty : ld.penalty) * stiffness_scale(j, ld, k);
+    const real kn = (intact_imp ? ld.intact_penalty : ld.penalty) * young_of(j, ld, k) / j.length0[k];
     const LawParams p{kn, kn, 0};
     const real sn0 = nx * (ld.sxx0 * nx + ld.sxy0 * ny) + ny * (ld.sxy0 * nx + ld.syy0 * ny);
     const real tau0 = tx * (ld.sxx0 * nx + ld.sxy0 * ny) + ty * (ld.sxy0 * nx + ld.syy0 * ny);
