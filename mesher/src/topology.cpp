@@ -62,9 +62,8 @@ Model build_model(const Scene& s, const TriMesh& mesh) {
         const auto& b = s.zones[z].box;
         if (cx >= b[0] && cx <= b[2] && cy >= b[1] && cy <= b[3]) m.tri_zone[e] = static_cast<std::int8_t>(z + 1);
       }
-    }
-    for (std::int32_t e = 0; e < ne; ++e)
       if (m.tri_zone[e] > 0) ++hits[m.tri_zone[e] - 1];
+    }
     for (std::size_t z = 0; z < s.zones.size(); ++z)
       if (!hits[z])
         throw Error(s.file + ": rock_zone[" + std::to_string(z) + "].box: holds no triangle of the mesh (outside the "

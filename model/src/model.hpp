@@ -49,6 +49,11 @@ struct Params {
   std::array<double, kSides> pore_bc_value{};
 };
 
+/// One rock's values, resolved: the [rock]'s or a [[rock_zone]]'s (Model::rock).
+struct RockValues {
+  double young, poisson, density, tensile, cohesion, friction, energy_I, energy_II, permeability, porosity;
+};
+
 struct Model {
   std::string title, scene_toml;
   Params params;
@@ -109,11 +114,18 @@ struct Model {
   std::int32_t n_zones() const { return static_cast<std::int32_t>(zone_young.size()); }
   /// Triangle e's rock: 0 the [rock], 1 + its [[rock_zone]].
   std::int32_t zone_of(std::int32_t e) const { return tri_zone.empty() ? 0 : tri_zone[e]; }
-  /// Permeability [m^2] of triangle e's rock.
-  double permeability_of(std::int32_t e) const {
-    const std::int32_t z = zone_of(e);
-    return z == 0 ? params.permeability : zone_permeability[z - 1];
+  /// Rock z's values: 0 the [rock], 1 + a [[rock_zone]].
+  RockValues rock(std::int32_t z) const {
+    const Params& p = params;
+    if (z == 0)
+      return {p.young_modulus, p.poisson_ratio, p.rock_density,      p.tensile_strength, p.cohesion,
+              p.friction_angle, p.fracture_energy_I, p.fracture_energy_II, p.permeability, p.porosity};
+    const std::size_t i = static_cast<std::size_t>(z - 1);
+    return {zone_young[i],    zone_poisson[i],  zone_density[i],   zone_tensile[i],      zone_cohesion[i],
+            zone_friction[i], zone_energy_I[i], zone_energy_II[i], zone_permeability[i], zone_porosity[i]};
   }
+  /// Permeability [m^2] of triangle e's rock.
+  double permeability_of(std::int32_t e) const { return rock(zone_of(e)).permeability; }
   /// Number of [[boundary]] entries with mechanical conditions (1 + largest bedge_bc).
   std::int32_t n_mech_bc() const;
   /// Junctions: listed ones (intersection rule) and open ones (a shared node of three or more segments).

@@ -48,9 +48,11 @@ struct Rock {
 
 /// Zone 0 the [rock], then each rock zone.
 std::vector<Rock> rocks_of(const Model& m) {
-  const Params& p = m.params;
-  std::vector<Rock> r{{p.young_modulus, p.poisson_ratio, p.rock_density * p.mass_scaling}};
-  for (idx z = 0; z < m.n_zones(); ++z) r.push_back({m.zone_young[z], m.zone_poisson[z], m.zone_density[z] * p.mass_scaling});
+  std::vector<Rock> r;
+  for (idx z = 0; z <= m.n_zones(); ++z) {
+    const RockValues v = m.rock(z);
+    r.push_back({v.young, v.poisson, v.density * m.params.mass_scaling});
+  }
   return r;
 }
 
@@ -97,6 +99,11 @@ real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup
 
 real tan_deg(real deg) { return std::tan(deg * kPi / 180); }
 
+/// The E joint j's penalties take (joints::young_of): its own with rock zones, else the [rock]'s.
+real joint_young(const Model& m, const MechanicsSetup& s, idx j) {
+  return s.j_young.empty() ? m.params.young_modulus : s.j_young[j];
+}
+
 /// mechanics.growth = "anywhere": the rock's joints are the last fracture path and none is left intact;
 /// that path's index, else -1.
 idx growth_path(const Model& m) {
@@ -138,15 +145,14 @@ void set_joints(const Model& m, MechanicsSetup& s) {
   const idx nz = m.n_zones();
   std::vector<std::int8_t> zone_material{0};
   s.first_zone_material = static_cast<idx>(s.materials.size());
-  for (idx z = 0; z < nz; ++z) {
+  for (idx z = 1; z <= nz; ++z) {
     if (s.materials.size() >= 127) throw Error("model: more than 126 joint materials (fracture paths, friction angles and rock zones)");
     zone_material.push_back(static_cast<std::int8_t>(s.materials.size()));
-    s.materials.push_back({strength(m.zone_tensile[z]), strength(m.zone_cohesion[z]), tan_deg(m.zone_friction[z]),
-                           m.zone_energy_I[z], m.zone_energy_II[z]});
+    const RockValues r = m.rock(z);
+    s.materials.push_back({strength(r.tensile), strength(r.cohesion), tan_deg(r.friction), r.energy_I, r.energy_II});
   }
   const idx growth = growth_path(m);
   if (growth >= 0) zone_material[0] = static_cast<std::int8_t>(1 + growth);
-  auto young = [&](idx z) { return z == 0 ? p.young_modulus : m.zone_young[z - 1]; };
   auto weaker = [&](idx za, idx zb) {
     const auto& a = s.materials[zone_material[za]];
     const auto& b = s.materials[zone_material[zb]];
@@ -180,7 +186,7 @@ void set_joints(const Model& m, MechanicsSetup& s) {
     }
     if (nz == 0) continue;
     const idx za = m.zone_of(m.joint_tri[2 * j]), zb = m.zone_of(m.joint_tri[2 * j + 1]);
-    s.j_young[j] = std::fmin(young(za), young(zb));
+    s.j_young[j] = std::fmin(m.rock(za).young, m.rock(zb).young);
     const bool rock = kind == JointKind::Intact || (kind == JointKind::Path && m.joint_fracture[j] == growth);
     if (rock) s.j_material[j] = zone_material[weaker(za, zb)];
   }
@@ -253,13 +259,12 @@ void set_vertex_groups(const Model& m, MechanicsSetup& s) {
 /// k (1/m_i + 1/sqrt(m_i m_j)).
 real joint_omega2(const Model& m, const MechanicsSetup& s, real contact_young) {
   const Params& p = m.params;
-  const real k_rock = 0.5 * p.joint_penalty * p.young_modulus;
   std::vector<real> row(3 * static_cast<std::size_t>(m.n_triangles()), 0.0);
   for (idx j = 0; j < m.n_joints(); ++j) {
     // An implicit joint that cannot break is never explicit: it leaves the bound to the vertex solve.
     if (!s.j_implicit.empty() && s.j_implicit[j] && !p.physics.fracturing) continue;
     const real ma = s.mass[m.joint_tri[2 * j]], mb = s.mass[m.joint_tri[2 * j + 1]];
-    const real k_end = s.j_young.empty() ? k_rock : 0.5 * p.joint_penalty * s.j_young[j];
+    const real k_end = 0.5 * p.joint_penalty * joint_young(m, s, j);
     for (int end = 0; end < 2; ++end) {
       const idx a = s.j_corner[4 * j + end], b = s.j_corner[4 * j + 3 - end];
       row[a] += k_end * (1 / ma + 1 / std::sqrt(ma * mb));
@@ -288,7 +293,7 @@ void check_softening(const Model& m, const MechanicsSetup& s) {
     real kn = INFINITY;  // the softest joint of this material
     for (idx j = 0; j < m.n_joints(); ++j)
       if (s.j_material[j] == static_cast<std::int8_t>(i))
-        kn = std::fmin(kn, p.joint_penalty * (s.j_young.empty() ? p.young_modulus : s.j_young[j]) / s.j_length0[j]);
+        kn = std::fmin(kn, p.joint_penalty * joint_young(m, s, j) / s.j_length0[j]);
     const bool any = kn < INFINITY;
     const auto who = [&]() -> std::string {
       if (i == 0) return "rock";

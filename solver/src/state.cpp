@@ -27,35 +27,30 @@ PoreSetup make_pore_setup(const Model& m) {
     s.tri_x[c] = m.vx[m.tri_vertex[c]];
     s.tri_y[c] = m.vy[m.tri_vertex[c]];
   }
-  s.mobility.assign(ne, p.permeability / p.viscosity);
-  if (m.n_zones() > 0)
-    for (idx e = 0; e < ne; ++e) s.mobility[e] = m.permeability_of(e) / p.viscosity;
+  // Eq 11 per rock (a given biot_modulus holds for every zone): M of rock z.
+  auto modulus = [&](idx z) {
+    const RockValues r = m.rock(z);
+    return p.biot_modulus > 0 ? p.biot_modulus
+                              : pore_flow::biot_modulus(p.fluid_bulk_modulus, r.porosity, p.biot_coefficient,
+                                                        r.young / (3 * (1 - 2 * r.poisson)));
+  };
+  const bool zones = m.n_zones() > 0;
+  s.mobility.resize(ne);
   s.volume.assign(np, 0.0);
+  std::vector<real> storage(zones ? np : 0, 0.0);  // rock zones: sum (A/3) / M_z per node
   for (idx e = 0; e < ne; ++e) {
+    s.mobility[e] = m.permeability_of(e) / p.viscosity;
     const real* x = &s.tri_x[3 * e];
     const real* y = &s.tri_y[3 * e];
     const real area = 0.5 * ((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
     if (!(area > 0)) throw Error("model: triangle " + std::to_string(e) + " has non-positive area");
     for (int k = 0; k < 3; ++k) s.volume[m.tri_pore[3 * e + k]] += area / 3;
-  }
-  // Eq 11 per rock (a given biot_modulus holds for every zone): M of rock z.
-  auto modulus = [&](idx z) {
-    const real E = z == 0 ? p.young_modulus : m.zone_young[z - 1], nu = z == 0 ? p.poisson_ratio : m.zone_poisson[z - 1];
-    const real n = z == 0 ? p.porosity : m.zone_porosity[z - 1];
-    return p.biot_modulus > 0 ? p.biot_modulus
-                              : pore_flow::biot_modulus(p.fluid_bulk_modulus, n, p.biot_coefficient, E / (3 * (1 - 2 * nu)));
-  };
-  s.biot_modulus.assign(np, modulus(0));
-  if (m.n_zones() > 0) {  // a node between rocks stores as their volume-weighted sum: V / M = sum (A/3) / M_z
-    std::vector<real> storage(np, 0.0);
-    for (idx e = 0; e < ne; ++e) {
-      const real* x = &s.tri_x[3 * e];
-      const real* y = &s.tri_y[3 * e];
-      const real area = 0.5 * ((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
+    if (zones)
       for (int k = 0; k < 3; ++k) storage[m.tri_pore[3 * e + k]] += area / 3 / modulus(m.zone_of(e));
-    }
-    for (idx k = 0; k < np; ++k) s.biot_modulus[k] = s.volume[k] / storage[k];
   }
+  s.biot_modulus.assign(np, modulus(0));
+  if (zones)  // a node between rocks stores as their volume-weighted sum: V / M = sum (A/3) / M_z
+    for (idx k = 0; k < np; ++k) s.biot_modulus[k] = s.volume[k] / storage[k];
   s.inflow.assign(np, 0.0);
   s.fixed.assign(np, 0);
   s.fixed_value.assign(np, 0.0);

@@ -2,36 +2,12 @@
 """Coupled step throughput (make bench): the KGD of cases/kgd (fracture flow, mechanics, growth along
 its path) run for a fixed number of steps on each backend and thread count; one markdown row each, the
 wall time per step split by module from the results' summary. The device names its row."""
-import argparse, os, platform, subprocess, sys, tempfile
+import argparse, os, subprocess, sys, tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "cpu"
-
-
-def gpu_name():
-    try:
-        out = subprocess.run(["nvidia-smi", "--query-gpu=name", "--format=csv,noheader"], capture_output=True,
-                             text=True, timeout=20)
-        return out.stdout.strip().splitlines()[0] if out.returncode == 0 and out.stdout.strip() else ""
-    except (OSError, subprocess.TimeoutExpired):
-        return ""
-
-
-def summary(path):
-    import h5py
-    with h5py.File(path, "r") as f:
-        return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f["summary"].attrs.items()}
+sys.path.insert(0, os.path.join(ROOT, "studies"))
+from sweep import device_name, h5_summary  # noqa: E402  (the study tool's device names and summary reader)
 
 
 def main():
@@ -59,10 +35,11 @@ def main():
                     print(f"bench_coupled: {backend} x{t}: skipped ({(r.stderr.strip().splitlines() or ['failed'])[-1]})",
                           file=sys.stderr)
                     continue
-                runs.append((backend, t, summary(res)))
+                runs.append((backend, t, h5_summary(res)))
     if not runs:
         sys.exit("bench_coupled: no run completed")
-    cpu, gpu = cpu_name(), gpu_name()
+    cpu = device_name("cpu")
+    gpu = device_name("cuda") if any(b == "cuda" for b, _, _ in runs) else ""
     print(f"Coupled step, {os.path.relpath(a.scene, ROOT)} ({a.steps} steps from its start; CPU: {cpu}"
           + (f"; GPU: {gpu}" if gpu else "") + ")\n")
     mods = ["mechanics", "fracture_solid", "fracture_flow", "output"]
@@ -73,7 +50,7 @@ def main():
         n = max(1.0, float(s.get("steps", 0)))
         per = {m: 1e6 * float(s.get("wall_" + m, 0.0)) / n for m in mods}
         total = 1e6 * float(s.get("wall_total", 0.0)) / n
-        dev = gpu if backend == "cuda" and gpu else (backend if backend == "cuda" else "CPU")
+        dev = gpu if backend == "cuda" else "CPU"
         share = per["fracture_flow"] / total if total > 0 else 0.0
         print(f"| {dev} | {t} | {int(n)} | {total:.1f} | " + " | ".join(f"{per[m]:.1f}" for m in mods) +
               f" | {100 * share:.1f} % |")
