@@ -27,7 +27,7 @@ done
 # KGD grown without a path (issue: from 1 s on), to 3 s or as far as the call allows
 $B/hfdem-mesh cases/kgd/anywhere.toml -o gpu.tmp/models/kgdany-3s.h5 --quiet --set time.end=3.0 --set time.output_interval=0.1
 (cd gpu.tmp && tar cf - models | xz -6 -T2 > models.tar.xz && rm -rf models)
-cp scripts/gpu/{run.sh,parity.sh,reduce.py} gpu.tmp/  # attach_model.py runs here, on what comes back
+cp scripts/gpu/{run.sh,parity.sh,short.sh,reduce.py} gpu.tmp/  # attach_model.py runs here, on what comes back
 git log -1 --format=%h > gpu.tmp/commit.txt
 rm -rf gpu && mv gpu.tmp gpu
 echo "gpu-bundle: gpu/ $(du -sh gpu | cut -f1) for commit $(cat gpu/commit.txt)"
