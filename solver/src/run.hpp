@@ -65,7 +65,7 @@ Modules<B> build_modules(B b, const Model& m, const Setups& su, State<B>& st, bo
   std::unique_ptr<MechanicsModule<B>> mech;
   std::unique_ptr<FractureFlowModule<B>> fracture;
   std::unique_ptr<PoreFlowModule<B>> pore;
-  std::unique_ptr<Module<B>> fracture_solid, pore_solid;
+  std::unique_ptr<Module<B>> fracture_solid, pore_solid, walls;
   if (solid) mech = std::make_unique<MechanicsModule<B>>(b, m, su, *st.mech);
   if (st.fracture) {
     if (solid && m.params.fracture_implicit)
@@ -73,7 +73,11 @@ Modules<B> build_modules(B b, const Model& m, const Setups& su, State<B>& st, bo
     else
       fracture = std::make_unique<FractureFlowModule<B>>(
           b, m, su, *st.fracture, st.pore ? st.pore->pressure.cspan() : Span<const real>{}, solid, local);
-    if (solid) fracture_solid = std::make_unique<FractureSolidCoupling<B>>(b, m, st, *mech);
+    if (solid) {
+      auto c = std::make_unique<FractureSolidCoupling<B>>(b, m, st, *mech);
+      if (c->walls()) walls = std::make_unique<FluidWallModule<B>>(*c);
+      fracture_solid = std::move(c);
+    }
   }
   if (st.pore) {
     pore = std::make_unique<PoreFlowModule<B>>(b, m, su, *st.pore,
@@ -93,6 +97,7 @@ Modules<B> build_modules(B b, const Model& m, const Setups& su, State<B>& st, bo
   add(std::move(pore_solid));
   add(std::move(fracture_solid));
   add(std::move(fracture));
+  add(std::move(walls));
   add(std::move(pore));
   return list;
 }

@@ -42,7 +42,7 @@ def main():
     gpu = device_name("cuda") if any(b == "cuda" for b, _, _ in runs) else ""
     print(f"Coupled step, {os.path.relpath(a.scene, ROOT)} ({a.steps} steps from its start; CPU: {cpu}"
           + (f"; GPU: {gpu}" if gpu else "") + ")\n")
-    mods = ["mechanics", "fracture_solid", "fracture_flow", "output"]
+    mods = ["mechanics", "fracture_solid", "fracture_flow", "fluid_wall", "output"]
     print("| device | threads | steps | total [us/step] | " + " | ".join(f"{m} [us/step]" for m in mods) +
           " | fracture flow share |")
     print("| --- | --- | --- | --- | " + " | ".join("---" for _ in mods) + " | --- |")

@@ -654,7 +654,8 @@ TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFinite
   // The closed crack fed at 0.1 m^2/s (the stability suite's injection x 100), 400 stable steps with one
   // output every 1.01 of them. Each output used to leave a step of 0.01 dt: the pressure built at walls
   // that barely moved (5 GPa) and the next full step pushed them with it, to a non-finite velocity at
-  // step 6. Now the steps toward an output are at least dt / 2: the run ends, every output finite.
+  // step 6. Now the steps toward an output are at least dt / 2: the run ends, every output finite, the
+  // pressure bounded and the energy balance within 1 %.
   std::string scene = closed_crack_scene("implicit");
   scene.replace(scene.find("rate = 1e-6"), 11, "rate = 0.1");
   const std::string dir = test::temp_dir();
@@ -679,10 +680,15 @@ TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFinite
         ASSERT_TRUE(std::isfinite(v)) << f << " at output " << i;
         if (f == schema::kFracturePressure) top = std::max(top, v);
       }
-  // The balance is reported, not checked: the injection meets walls that have not moved for it (docs/robustness.md).
+  // The walls are relaxed to each step's fluid after the fracture flow, so the next step pushes them with a
+  // pressure their room holds: tens of MPa here. Relaxed mid-step instead (before 2026-12-18, the flow's
+  // injection then met walls that had not moved for it), the written pressure reached 1.3 GPa at the first
+  // output of the stability suite's injection x 100 and that scene's balance read 86 % (docs/robustness.md).
+  const double balance = test::summary_value(o.results_path, "energy_balance_error");
   std::printf("injection x 100, outputs 1.01 dt apart: %.0f steps, largest fracture pressure %.3g MPa, energy "
-              "balance %.3g %%\n", test::summary_value(o.results_path, "steps"), top / 1e6,
-              100 * test::summary_value(o.results_path, "energy_balance_error"));
+              "balance %.3g %%\n", test::summary_value(o.results_path, "steps"), top / 1e6, 100 * balance);
+  EXPECT_LT(top, 100e6);
+  EXPECT_LT(balance, 0.01);
 }
 
 TEST(Coupling, ImplicitFluidWallsGiveTheSameAnswerOnOneAndTwoThreads) {

@@ -7,8 +7,8 @@ passes when the run either
   - stops with one error line that names where (a position) and when (t = ...) it failed.
 It fails when a tool crashes, hangs past its time limit, writes NaN into its summary, or stops with a
 message that does not say where and when. A completed scene whose balance is checked (BALANCED below,
-all but two; docs/robustness.md) also fails when its energy balance error exceeds 1 %; the others
-report theirs. The table goes to stdout and OUT/stability.csv.
+all but one; docs/robustness.md) also fails when its energy balance error exceeds 1 %; the other
+reports its own. The table goes to stdout and OUT/stability.csv.
 """
 import argparse, csv, math, os, random, re, subprocess, sys, time
 
@@ -94,13 +94,13 @@ SCENES = [
                                                 size=0.5), False, 900, False),
 ]
 
-# Scenes whose balance is checked: all but two (docs/robustness.md). Not the water-filled crack: its fluid
-# does 3.5 mJ/m of work while its implicit intact springs' step-start work (docs/numerics.md) is off their
-# elastic energy by about 1e-4 J/m (1.1 %). Not the injection x 100: its first steps inject K_w dF / V
-# ~ 5 GPa into a 1 um notch whose walls have not moved for it (86 %). Both report their error.
-BALANCED = {"injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4", "in-situ-stress-50MPa",
-            "slivers-5-degrees", "50-random-natural-fractures", "e-contrast-layer-1e8-1e11", "frictionless-fractures-in-shear",
-            "sudden-load-on-a-free-body", "dynamic-regime-sudden-load", "long-run-1e7-steps-undamped"}
+# Scenes whose balance is checked: all but one (docs/robustness.md). Not the water-filled crack: its fluid
+# does 3.5 mJ/m of work while its joints' work through the in-situ stress (about 0.1 J/m, matched by the
+# triangles' in-situ term) is off their elastic energy by about 1e-4 J/m (3 %). It reports its error.
+BALANCED = {"injection-rate-x100", "injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4",
+            "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures", "e-contrast-layer-1e8-1e11",
+            "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load",
+            "long-run-1e7-steps-undamped"}
 BALANCE_TOLERANCE = 0.01
 
 WHERE = re.compile(r"\(\s*-?[\d.e+-]+,\s*-?[\d.e+-]+\)")

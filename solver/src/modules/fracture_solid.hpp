@@ -30,6 +30,11 @@ void fracture_room(B b, FractureFlowState<B>& fr, MechanicsState<B>& me) {
 }
 
 template <class B>
+void copy_values(B b, Span<const real> from, Span<real> to) {
+  forall(b, from.size, HFDEM_LAMBDA(idx i) { to[i] = from[i]; });
+}
+
+template <class B>
 class FractureSolidCoupling final : public Module<B> {
  public:
   FractureSolidCoupling(B b, const Model& m, State<B>& st, MechanicsModule<B>& mech)
@@ -44,7 +49,7 @@ class FractureSolidCoupling final : public Module<B> {
       fluid_wall::single_fans(b_, me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
       me_.wall_work = Array<real, B>("mechanics", me_.vertices().count);
       me_.wall_rate = Array<real, B>("mechanics", 2 * static_cast<idx>(m.n_joints()));
-      mech.take_wall_correction([this](real h) { correct_walls(h); });
+      p_applied_ = Array<real, B>("fracture_solid", static_cast<idx>(m.n_fnodes()));
     }
   }
   const char* name() const override { return "fracture_solid"; }
@@ -64,6 +69,15 @@ class FractureSolidCoupling final : public Module<B> {
   /// After the solid has moved: aperture from the joints' opening (eq 2), the nodes' new room and the
   /// pressure of the fluid they hold (eq 3).
   void advance(const StepInfo&) override {
+    if (walls()) copy_values(b_, fr_.pressure.cspan(), p_applied_.span());  // the pressure the step applied
+    fracture_room(b_, fr_, me_);
+    fracture_flow::pressure_from_fluid(b_, fr_.nodes(), fr_.bulk_modulus, fr_.fluid.cspan());
+  }
+  /// mechanics.fluid_wall = "implicit": FluidWallModule relaxes the walls after the fracture flow.
+  bool walls() const { return p_applied_.size() > 0; }
+  /// The walls relaxed to the fluid the step's fracture flow left: the fans' move, then room and pressure.
+  void relax_walls(real h) {
+    correct_walls(h);
     fracture_room(b_, fr_, me_);
     fracture_flow::pressure_from_fluid(b_, fr_.nodes(), fr_.bulk_modulus, fr_.fluid.cspan());
   }
@@ -81,7 +95,7 @@ class FractureSolidCoupling final : public Module<B> {
     fluid_wall::fans(b_, wv, me_.j_spring.cspan(), me_.mass.cspan(), fan_mass_.span(), fan_root_.span());
     const fluid_wall::NodeInput in{fr_.link(me_.j_damage.cspan()), fr_.length.cspan(), fr_.seg_begin.cspan(),
                                    fr_.seg.cspan(),    me_.j_end_fnode.cspan(), fr_.fixed.cspan(),
-                                   fr_.fluid.cspan(),  fr_.pressure.cspan(),    fan_mass_.cspan(),
+                                   fr_.fluid.cspan(),  p_applied_.cspan(),      fan_mass_.cspan(),
                                    fan_root_.cspan(),  me_.bc.cspan(),          me_.b_fix.cspan()};
     fluid_wall::pressure_change(b_, in, me_.x.cspan(), me_.y.cspan(), fr_.bulk_modulus, h, dp_.span());
     fluid_wall::wall_normals(b_, me_.j_corner.cspan(), me_.j_damage.cspan(), me_.x.cspan(), me_.y.cspan(),
@@ -98,6 +112,22 @@ class FractureSolidCoupling final : public Module<B> {
   std::vector<real> fluid_;
   Array<real, B> dp_, fan_mass_, normal_;  // mechanics.fluid_wall = "implicit": per node; corner; joint
   Array<idx, B> fan_root_;
+  Array<real, B> p_applied_;  // per node: the pressure the step's joint forces applied
+};
+
+/// mechanics.fluid_wall = "implicit", after the fracture flow in the step: each node's pressure the root
+/// of p V(p) = K_w (F - V(p)) with the fluid F the flow left and the room V(p) of its walls once the fans
+/// take the change from the pressure the step applied (kernels/fluid_wall.hpp), so the next step's joint
+/// forces push with a pressure consistent with its walls (docs/numerics.md, One step).
+template <class B>
+class FluidWallModule final : public Module<B> {
+ public:
+  explicit FluidWallModule(FractureSolidCoupling<B>& c) : c_(c) {}
+  const char* name() const override { return "fluid_wall"; }
+  void advance(const StepInfo& s) override { c_.relax_walls(s.h); }
+
+ private:
+  FractureSolidCoupling<B>& c_;
 };
 
 }  // namespace hfdem

@@ -3,7 +3,6 @@
 #pragma once
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -122,9 +121,9 @@ void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
 
 /// One step of the solid: joint forces from the current positions, contact, the triangles' explicit step,
 /// then the vertex solve of the implicit intact joints.
-template <class B, class AfterStep = void (*)(real)>
+template <class B>
 void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
-                real mass_damping, real t, real h, AfterStep after = [](real) {}) {
+                real mass_damping, real t, real h) {
   joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
                  su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span(), me.wall_rate.span());
   if (me.c_node.size() > 0)
@@ -136,7 +135,6 @@ void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::Fl
     joints::implicit_solve(b, me.vertices(), me.x.span(), me.y.span(), me.vx.span(), me.vy.span(), me.mass.cspan(),
                            me.bc.cspan(), me.b_fix.cspan(), me.j_spring.cspan(), su.loading.beta, h, me.j_rate.cspan(),
                            me.v_work.span());
-  after(h);  // mechanics.fluid_wall = "implicit": the walls' pressure at their end-of-step room (fracture_solid.hpp)
 }
 
 /// Sum of entry `k` of every `stride`-long record of `v` (fixed-chunk reduce_sum: deterministic).
@@ -186,8 +184,6 @@ class MechanicsModule final : public Module<B> {
   /// The fluid loads the couplings put on the solid: fracture pressure on the joints' faces (eq 23-24)
   /// and pore pressure on the triangles (eq 25-26).
   void take_fluid_load(joints::FluidLoad f) { fluid_ = f; }
-  /// mechanics.fluid_wall = "implicit": called after the vertex solve of every step.
-  void take_wall_correction(std::function<void(real)> f) { wall_ = std::move(f); }
   void take_pore_load(mechanics::PoreLoad pl) {
     pore_ = pl;
     if (pl.pressure.size > 0 && me_.t_pore.size() == 0) me_.t_pore = Array<real, B>("mechanics", 2 * me_.mass.size());
@@ -260,8 +256,7 @@ class MechanicsModule final : public Module<B> {
   void set_step(real dt) override { h_ = dt; }
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
-    if (wall_) step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h, [this](real h) { wall_(h); });
-    else step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
+    step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
     pending_ = true;
     h_last_ = s.h;
     t_last_ = s.t + s.h;
@@ -449,7 +444,6 @@ class MechanicsModule final : public Module<B> {
   MechanicsState<B>& me_;
   const Params& p_;
   joints::FluidLoad fluid_{};
-  std::function<void(real)> wall_;  // mechanics.fluid_wall = "implicit", or empty
   mechanics::PoreLoad pore_{};
   real c_;                         // mass damping of the next steps [1/s]
   real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
