@@ -691,6 +691,37 @@ TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFinite
   EXPECT_LT(balance, 0.01);
 }
 
+TEST(Coupling, EnergyBalanceDoesNotDependOnWhereTheDomainSits) {
+  // The closed crack under 5 MPa in-situ stress, at the origin and 100 m away. Far from the crack the
+  // corners creep by less than their coordinates' last bit per step (1e-17 m against 1.4e-14 m at 100 m):
+  // counted on their velocities, the joints' in-situ traction did work the positions never did (the
+  // stored energy, from positions, does not hold it): 6.4 % and 146 % over these 0.004 s. Counted on the
+  // kept gaps' move: 1.10 % and 1.17 %, the rest the fluid work's own error over the first steps
+  // (docs/robustness.md); the two within 0.2 % of each other.
+  double balance[2];
+  for (int k = 0; k < 2; ++k) {
+    std::string scene = closed_crack_scene("implicit");
+    auto set = [&scene](const std::string& from, const std::string& to) {
+      scene.replace(scene.find(from), from.size(), to);
+    };
+    set("output_interval = 2.571e-5", "output_interval = 0.002");
+    if (k == 1) {
+      set("rectangle = [-6.0, -6.0, 6.0, 6.0]", "rectangle = [94.0, -6.0, 106.0, 6.0]");
+      set("from = [-2.0, 0.0]\nto = [2.0, 0.0]", "from = [98.0, 0.0]\nto = [102.0, 0.0]");
+      set("at = [0.0, 0.0]", "at = [100.0, 0.0]");
+    }
+    const Model m = test::model_from_scene(scene);
+    const RunOptions o = test::written_model(m, test::temp_dir());
+    run_cpu(m, o);
+    balance[k] = test::summary_value(o.results_path, "energy_balance_error");
+  }
+  std::printf("closed crack, 0.004 s: energy balance %.3g %% at the origin, %.3g %% 100 m away\n", 100 * balance[0],
+              100 * balance[1]);
+  EXPECT_LT(balance[0], 0.02);
+  EXPECT_LT(balance[1], 0.02);
+  EXPECT_LT(std::fabs(balance[1] - balance[0]), 0.002);
+}
+
 TEST(Coupling, ImplicitFluidWallsGiveTheSameAnswerOnOneAndTwoThreads) {
   // The wall solve moves fans vertex by vertex; each reads only its own corners and the normals taken
   // before any moved, so the thread count cannot change a bit.

@@ -95,8 +95,8 @@ SCENES = [
 ]
 
 # Scenes whose balance is checked: all but one (docs/robustness.md). Not the water-filled crack: its fluid
-# does 3.5 mJ/m of work while its joints' work through the in-situ stress (about 0.1 J/m, matched by the
-# triangles' in-situ term) is off their elastic energy by about 1e-4 J/m (3 %). It reports its error.
+# does 3.5 mJ/m of work, and the step-start rule on the wall pressure scatters it by about 1 % with the
+# step (1.33 % at the default dt_safety). It reports its error.
 BALANCED = {"injection-rate-x100", "injection-next-to-boundary", "injection-at-a-crossing", "joint-penalty-1e4",
             "in-situ-stress-50MPa", "slivers-5-degrees", "50-random-natural-fractures", "e-contrast-layer-1e8-1e11",
             "frictionless-fractures-in-shear", "sudden-load-on-a-free-body", "dynamic-regime-sudden-load",

@@ -149,7 +149,7 @@ struct FluidLoad {
 template <class B>
 void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const real> vx, Span<const real> vy,
             Span<const JointMaterial> table, Loading ld, real t, real dt, Span<real> force, FluidLoad fluid = {},
-            Span<real> energy = {}, Span<real> wall_rate = {}) {
+            Span<real> energy = {}, Span<real> wall_rate = {}, bool moved = false) {
   forall(B{}, j.count, HFDEM_LAMBDA(idx k) {
     const idx a0 = j.corner[4 * k], a1 = j.corner[4 * k + 1], b0 = j.corner[4 * k + 2], b1 = j.corner[4 * k + 3];
     // Mid-line of the two faces: tangent t from end 0 (a0, b1) to end 1 (a1, b0), normal n into side 1.
@@ -171,13 +171,24 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
     const real tau0 = tx * (ld.sxx0 * nx + ld.sxy0 * ny) + ty * (ld.sxy0 * nx + ld.syy0 * ny);
     const idx na[2] = {a0, a1}, nb[2] = {b1, b0};
     EndInput in[2];
-    real gap[4];
+    real gap[4], moved_n[2], moved_t[2];  // the gaps' move over the last step, for the traction's work
     for (int i = 0; i < 2; ++i) {
       const real gx = x[nb[i]] - x[na[i]], gy = y[nb[i]] - y[na[i]];
       const real wx = vx[nb[i]] - vx[na[i]], wy = vy[nb[i]] - vy[na[i]];
       in[i] = {gx * nx + gy * ny, gx * tx + gy * ty, wx * nx + wy * ny, wx * tx + wy * ty, sn0, tau0};
       gap[2 * i] = gx;
       gap[2 * i + 1] = gy;
+      // From the positions where the last step's gap is kept (implicit joints): a motion of the corners
+      // below their coordinates' last bit is not counted, as the stored energy, from positions, does not
+      // count it (docs/numerics.md); else dt times the step-start rate.
+      if (imp && moved) {
+        const real mx = gx - j.spring[6 * k + 3 * i + 1], my = gy - j.spring[6 * k + 3 * i + 2];
+        moved_n[i] = mx * nx + my * ny;
+        moved_t[i] = mx * tx + my * ty;
+      } else {
+        moved_n[i] = dt * in[i].rn;
+        moved_t[i] = dt * in[i].rt;
+      }
       if (imp && released) {
         in[i].dn -= j.shift[4 * k + 2 * i];
         in[i].dt -= j.shift[4 * k + 2 * i + 1];
@@ -289,9 +300,9 @@ void forces(B, JointView j, Span<const real> x, Span<const real> y, Span<const r
       force[8 * k + 2 * i + 1] = fy + drag * ty;
       force[8 * k + 4 + 2 * (1 - i)] = -fx + drag * tx;
       force[8 * k + 4 + 2 * (1 - i) + 1] = -fy + drag * ty;
-      w += half * (sn_el[i] * in[i].rn + tau_el[i] * in[i].rt);
+      w += half * (sn_el[i] * moved_n[i] + tau_el[i] * moved_t[i]);
     }
-    j.work[k] += dt * w;
+    j.work[k] += w;
     if (energy.size > 0 && wet) energy[4 * k] += dt * w_fluid;  // only where there is something to add
     if (energy.size > 0 && released && vis > 0) energy[4 * k + 1] += dt * w_visc;
   });

@@ -123,9 +123,9 @@ void write_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, const
 /// then the vertex solve of the implicit intact joints.
 template <class B>
 void step_solid(B b, MechanicsState<B>& me, const MechanicsSetup& su, joints::FluidLoad fluid, mechanics::PoreLoad pore,
-                real mass_damping, real t, real h) {
+                real mass_damping, real t, real h, bool moved = false) {
   joints::forces(b, me.joints(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.materials.cspan(),
-                 su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span(), me.wall_rate.span());
+                 su.loading, t, h, me.j_force.span(), fluid, me.j_energy.span(), me.wall_rate.span(), moved);
   if (me.c_node.size() > 0)
     contact::forces(b, me.pairs(), me.x.cspan(), me.y.cspan(), me.vx.cspan(), me.vy.cspan(), me.mass.cspan(),
                     su.contact_params, h, me.c_work.span());
@@ -256,7 +256,8 @@ class MechanicsModule final : public Module<B> {
   void set_step(real dt) override { h_ = dt; }
   real critical_dt() const override { return su_.critical_dt; }
   void advance(const StepInfo& s) override {
-    step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h);
+    step_solid(b_, me_, su_, fluid_, pore_, c_, s.t, s.h, moved_);
+    moved_ = true;
     pending_ = true;
     h_last_ = s.h;
     t_last_ = s.t + s.h;
@@ -283,6 +284,7 @@ class MechanicsModule final : public Module<B> {
       search_contacts(b_, me_, su_, m_);
   }
   void write(Fields& f) override {
+    moved_ = false;  // the step after an output counts its joints' work on rates, as one after a restart
     write_mechanics(b_, me_, su_, m_, pore_, f);
     // A stop between checks: the sums not yet reduced go with it, and with fluid loads the last step's
     // pressures always, so that a restart is bitwise.
@@ -446,6 +448,7 @@ class MechanicsModule final : public Module<B> {
   joints::FluidLoad fluid_{};
   mechanics::PoreLoad pore_{};
   real c_;                         // mass damping of the next steps [1/s]
+  bool moved_ = false;  // the joints keep the last step's gaps (joints::forces counts the work on their move)
   real omega1_ = NAN, ratio_ = -1;  // adaptive: last omega_1 estimate; last unbalanced-force ratio
   real h_ = 0, fluid_omega_dt_ = 0;  // the run's step; the largest omega dt of the fluid's wall spring so far
   bool measure_ = false, restarted_ = false;
