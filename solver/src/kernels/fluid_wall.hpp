@@ -1,8 +1,9 @@
 // Implicit fluid walls (mechanics.fluid_wall = "implicit", docs/robustness.md "Closed walls holding fluid
 // ring"). The fracture pressure p = K_w (F - V) / V (eq 3) pushes the walls (eq 23) with a stiffness the
 // solid's step does not resolve. After the step's fracture flow (FluidWallModule), each node's pressure is
-// set to the root of p V(p) = K_w (F - V(p)), F the fluid the flow left, V(p) its room from the openings at its own vertex (fracture_volume_nodal) after
-// the walls take the change dp: the corners tied by intact joints at a vertex (a fan) move as one body of
+// set to the root of p V(p) = K_w (F - V(p)), F the fluid the flow left, V(p) its room from the openings at
+// its own vertex (fracture_volume_nodal) after the walls take the change dp from the pressure the step
+// applied: the corners tied by intact joints at a vertex (a fan) move as one body of
 // their summed mass, so dp moves each fan by dt^2 / M sum (+-L/2 n) dp. Backward Euler for the fluid's
 // spring; the fans' own springs are left alone.
 #pragma once
