@@ -86,18 +86,19 @@ Modules<B> build_modules(B b, const Model& m, const Setups& su, State<B>& st, bo
                                                local);
     if (solid) pore_solid = std::make_unique<PoreSolidCoupling<B>>(b, m, su, st, *mech, *pore);
   }
-  // The paper's order: the solid under the fluid pressures of step n (eq 21-26), the couplings that follow
-  // its motion (eq 11, 27; eq 2-3 from the openings), the fractures (eq 1-3), the pores last (eq 11-12)
-  // with the step's exchange and volume change.
+  // The paper's order: the solid under the fluid pressures of step n (eq 21-26), the apertures and rooms
+  // from its openings (eq 2-3), the fractures (eq 1-3), the implicit walls relaxed to their fluid, the
+  // couplings that follow the step's whole motion (eq 11, 27), the pores last (eq 11-12) with the step's
+  // exchange and volume change.
   Modules<B> list;
   auto add = [&list](auto&& md) {
     if (md) list.push_back(std::move(md));
   };
   add(std::move(mech));
-  add(std::move(pore_solid));
   add(std::move(fracture_solid));
   add(std::move(fracture));
   add(std::move(walls));
+  add(std::move(pore_solid));  // after the walls' move: the step's whole volume change (eq 11)
   add(std::move(pore));
   return list;
 }
