@@ -70,16 +70,14 @@ class FractureSolidCoupling final : public Module<B> {
   /// pressure of the fluid they hold (eq 3).
   void advance(const StepInfo&) override {
     if (walls()) copy_values(b_, fr_.pressure.cspan(), p_applied_.span());  // the pressure the step applied
-    fracture_room(b_, fr_, me_);
-    fracture_flow::pressure_from_fluid(b_, fr_.nodes(), fr_.bulk_modulus, fr_.fluid.cspan());
+    room_and_pressure();
   }
   /// mechanics.fluid_wall = "implicit": FluidWallModule relaxes the walls after the fracture flow.
   bool walls() const { return p_applied_.size() > 0; }
   /// The walls relaxed to the fluid the step's fracture flow left: the fans' move, then room and pressure.
   void relax_walls(real h) {
     correct_walls(h);
-    fracture_room(b_, fr_, me_);
-    fracture_flow::pressure_from_fluid(b_, fr_.nodes(), fr_.bulk_modulus, fr_.fluid.cspan());
+    room_and_pressure();
   }
   void write(Fields& f) override {
     f[schema::kAperture] = fr_.aperture.download();
@@ -87,6 +85,10 @@ class FractureSolidCoupling final : public Module<B> {
   }
 
  private:
+  void room_and_pressure() {
+    fracture_room(b_, fr_, me_);
+    fracture_flow::pressure_from_fluid(b_, fr_.nodes(), fr_.bulk_modulus, fr_.fluid.cspan());
+  }
   /// mechanics.fluid_wall = "implicit" (kernels/fluid_wall.hpp): fans, each node's consistent pressure,
   /// the fans' move.
   void correct_walls(real h) {
