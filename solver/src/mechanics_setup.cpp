@@ -61,9 +61,18 @@ real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup
   const idx ne = m.n_triangles();
   s.x0.resize(3 * ne);
   s.y0.resize(3 * ne);
+  real xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+  for (idx v = 0; v < m.n_vertices(); ++v) {
+    xlo = std::fmin(xlo, m.vx[v]);
+    xhi = std::fmax(xhi, m.vx[v]);
+    ylo = std::fmin(ylo, m.vy[v]);
+    yhi = std::fmax(yhi, m.vy[v]);
+  }
+  s.origin_x = m.n_vertices() > 0 ? 0.5 * (xlo + xhi) : 0.0;
+  s.origin_y = m.n_vertices() > 0 ? 0.5 * (ylo + yhi) : 0.0;
   for (idx c = 0; c < 3 * ne; ++c) {
-    s.x0[c] = m.vx[m.tri_vertex[c]];
-    s.y0[c] = m.vy[m.tri_vertex[c]];
+    s.x0[c] = m.vx[m.tri_vertex[c]] - s.origin_x;
+    s.y0[c] = m.vy[m.tri_vertex[c]] - s.origin_y;
   }
   s.dm_inv.resize(4 * ne);
   s.mass.resize(ne);
@@ -86,14 +95,9 @@ real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup
     s.min_height = std::fmin(s.min_height, a2 / longest);
     omega_e2 = std::fmax(omega_e2, element_omega2(x, y, r.lam(), r.G(), s.mass[e]));
   }
-  real lo = INFINITY, hi = -INFINITY;
-  s.coord_scale = 0;
-  for (idx v = 0; v < m.n_vertices(); ++v) {
-    lo = std::fmin(lo, std::fmin(m.vx[v], m.vy[v]));
-    hi = std::fmax(hi, std::fmax(m.vx[v], m.vy[v]));
-    s.coord_scale = std::fmax(s.coord_scale, std::fmax(std::fabs(m.vx[v]), std::fabs(m.vy[v])));
-  }
-  s.extent = hi - lo;
+  // The domain's size: the larger side of its bounding box (the lowest mode's length, the blow-up bound).
+  s.extent = m.n_vertices() > 0 ? std::fmax(xhi - xlo, yhi - ylo) : 0.0;
+  s.coord_scale = 0.5 * s.extent;
   return omega_e2;
 }
 
@@ -372,7 +376,7 @@ void set_boundary(const Model& m, real sxx0, real syy0, real sxy0, MechanicsSetu
       if (!(ramp > 0)) continue;
       if (s.b_ramp[slot] > 0 && s.b_ramp[slot] != ramp)
         throw Error("model: boundary edges with different traction ramps meet at corner " + std::to_string(c) +
-                    " (at (" + std::to_string(s.x0[c]) + ", " + std::to_string(s.y0[c]) + "))");
+                    " (at (" + std::to_string(s.x0[c] + s.origin_x) + ", " + std::to_string(s.y0[c] + s.origin_y) + "))");
       s.b_ramp[slot] = ramp;
       s.b_ramped[2 * slot] += tx;
       s.b_ramped[2 * slot + 1] += ty;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Sparse>
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -692,34 +693,36 @@ TEST(Coupling, FastInjectionIntoAClosedCrackWithOutputsJustOffTheStepStaysFinite
 }
 
 TEST(Coupling, EnergyBalanceDoesNotDependOnWhereTheDomainSits) {
-  // The closed crack under 5 MPa in-situ stress, at the origin and 100 m away. Far from the crack the
-  // corners creep by less than their coordinates' last bit per step (1e-17 m against 1.4e-14 m at 100 m):
-  // counted on their velocities, the joints' in-situ traction did work the positions never did (the
-  // stored energy, from positions, does not hold it): 6.4 % and 146 % over these 0.004 s. Counted on the
-  // kept gaps' move: 1.10 % and 1.17 %, the rest the fluid work's own error over the first steps
-  // (docs/robustness.md); the two within 0.2 % of each other.
-  double balance[2];
-  for (int k = 0; k < 2; ++k) {
-    std::string scene = closed_crack_scene("implicit");
-    auto set = [&scene](const std::string& from, const std::string& to) {
-      scene.replace(scene.find(from), from.size(), to);
-    };
-    set("output_interval = 2.571e-5", "output_interval = 0.002");
-    if (k == 1) {
-      set("rectangle = [-6.0, -6.0, 6.0, 6.0]", "rectangle = [94.0, -6.0, 106.0, 6.0]");
-      set("from = [-2.0, 0.0]\nto = [2.0, 0.0]", "from = [98.0, 0.0]\nto = [102.0, 0.0]");
-      set("at = [0.0, 0.0]", "at = [100.0, 0.0]");
-    }
-    const Model m = test::model_from_scene(scene);
+  // The closed crack under 5 MPa in-situ stress, its model at the origin and moved by 100 m and 1e5 m.
+  // Far from the crack the corners creep by less than their coordinates' last bit per step (1e-17 m
+  // against 1.4e-14 m at 100 m): counted on their velocities, the joints' in-situ traction did work the
+  // positions never did (6.4 % and 146 % over these 0.004 s, scenes meshed in place); counted on the kept
+  // gaps' move, 1.10 % and 1.17 %, and 43 % at 1e5 m, where the lost moves showed in the positions too.
+  // The solid now works about the bounding box's centre (MechanicsSetup::origin_x): the moved models give
+  // the balance and pressure of the one at the origin.
+  std::string scene = closed_crack_scene("implicit");
+  scene.replace(scene.find("output_interval = 2.571e-5"), 26, "output_interval = 0.002");
+  const Model m0 = test::model_from_scene(scene);
+  const double by[3] = {0.0, 100.0, 1.0e5};
+  double balance[3], top[3];
+  for (int k = 0; k < 3; ++k) {
+    Model m = m0;
+    for (auto& x : m.vx) x += by[k];
+    for (auto& y : m.vy) y -= by[k];
     const RunOptions o = test::written_model(m, test::temp_dir());
     run_cpu(m, o);
     balance[k] = test::summary_value(o.results_path, "energy_balance_error");
+    const auto p = test::output_field(o.results_path, -1, schema::kFracturePressure);
+    top[k] = *std::max_element(p.begin(), p.end());
   }
-  std::printf("closed crack, 0.004 s: energy balance %.3g %% at the origin, %.3g %% 100 m away\n", 100 * balance[0],
-              100 * balance[1]);
+  std::printf("closed crack, 0.004 s: energy balance %.6g %% at the origin, %.6g %% 100 m away, %.6g %% 1e5 m away; "
+              "largest pressure %.10g, %.10g, %.10g Pa\n",
+              100 * balance[0], 100 * balance[1], 100 * balance[2], top[0], top[1], top[2]);
   EXPECT_LT(balance[0], 0.02);
-  EXPECT_LT(balance[1], 0.02);
-  EXPECT_LT(std::fabs(balance[1] - balance[0]), 0.002);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_NEAR(balance[k], balance[0], 1e-4) << by[k];
+    EXPECT_NEAR(top[k], top[0], 1e-6 * top[0]) << by[k];
+  }
 }
 
 TEST(Coupling, ImplicitFluidWallsGiveTheSameAnswerOnOneAndTwoThreads) {

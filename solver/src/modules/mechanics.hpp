@@ -60,7 +60,7 @@ void check_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, doubl
     std::snprintf(msg, sizeof msg,
                   "mechanics: triangle %d corner %d at (%.6g, %.6g): %s %.6g %s at t = %.6g s (step %lld); "
                   "lower time.dt_safety or raise the damping",
-                  e, bad % 3, su.x0[bad], su.y0[bad], names[k], v,
+                  e, bad % 3, su.x0[bad] + su.origin_x, su.y0[bad] + su.origin_y, names[k], v + (k == 2 ? su.origin_x : k == 3 ? su.origin_y : 0.0),
                   is_finite(v) ? (k < 2 ? "exceeds the P-wave speed (blow-up)" : "left the domain (blow-up)")
                                : "is not finite",
                   t, step);
@@ -68,8 +68,8 @@ void check_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, doubl
   }
   const idx inv = mechanics::first_inverted(b, tri);
   if (inv >= 0) {
-    const real cx = (su.x0[3 * inv] + su.x0[3 * inv + 1] + su.x0[3 * inv + 2]) / 3;
-    const real cy = (su.y0[3 * inv] + su.y0[3 * inv + 1] + su.y0[3 * inv + 2]) / 3;
+    const real cx = (su.x0[3 * inv] + su.x0[3 * inv + 1] + su.x0[3 * inv + 2]) / 3 + su.origin_x;
+    const real cy = (su.y0[3 * inv] + su.y0[3 * inv + 1] + su.y0[3 * inv + 2]) / 3 + su.origin_y;
     std::snprintf(msg, sizeof msg, "mechanics: triangle %d at (%.6g, %.6g) is inverted (det F <= 0) at t = %.6g s (step %lld)",
                   inv, cx, cy, t, step);
     throw Failure(msg);
