@@ -97,7 +97,6 @@ real set_elements(const Model& m, const std::vector<Rock>& rocks, MechanicsSetup
   }
   // The domain's size: the larger side of its bounding box (the lowest mode's length, the blow-up bound).
   s.extent = m.n_vertices() > 0 ? std::fmax(xhi - xlo, yhi - ylo) : 0.0;
-  s.coord_scale = 0.5 * s.extent;
   return omega_e2;
 }
 

@@ -210,7 +210,7 @@ struct MechanicsSetup {
   contact::Params contact_params;
   real skin = 0;                   // contact search distance [m]
   real min_height = 0;             // smallest triangle height [m]
-  real extent = 0, coord_scale = 0;  // domain size and the largest |coordinate| about the origin [m]
+  real extent = 0;                 // domain size: the larger side of its bounding box [m]
   // The solid works about the centre of the model's bounding box (x0, y0 and every position are relative
   // to it): a domain far from the scene's origin keeps the bits of small moves (docs/numerics.md).
   real origin_x = 0, origin_y = 0;

@@ -49,7 +49,8 @@ template <class B>
 void check_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, double t, long long step) {
   auto tri = me.triangles();
   char msg[320];
-  const real vlim = su.wave_speed, xlim = su.coord_scale + 10 * su.extent;
+  // positions about the domain's centre: the largest initial |coordinate| (half the extent) plus 10 extents
+  const real vlim = su.wave_speed, xlim = 0.5 * su.extent + 10 * su.extent;
   const Span<const real> vals[4] = {me.vx.cspan(), me.vy.cspan(), me.x.cspan(), me.y.cspan()};
   const char* names[4] = {"velocity x", "velocity y", "position x", "position y"};
   for (int k = 0; k < 4; ++k) {
@@ -60,7 +61,8 @@ void check_mechanics(B b, MechanicsState<B>& me, const MechanicsSetup& su, doubl
     std::snprintf(msg, sizeof msg,
                   "mechanics: triangle %d corner %d at (%.6g, %.6g): %s %.6g %s at t = %.6g s (step %lld); "
                   "lower time.dt_safety or raise the damping",
-                  e, bad % 3, su.x0[bad] + su.origin_x, su.y0[bad] + su.origin_y, names[k], v + (k == 2 ? su.origin_x : k == 3 ? su.origin_y : 0.0),
+                  e, bad % 3, su.x0[bad] + su.origin_x, su.y0[bad] + su.origin_y, names[k],
+                  v + (k == 2 ? su.origin_x : k == 3 ? su.origin_y : 0.0),  // positions in scene coordinates
                   is_finite(v) ? (k < 2 ? "exceeds the P-wave speed (blow-up)" : "left the domain (blow-up)")
                                : "is not finite",
                   t, step);
